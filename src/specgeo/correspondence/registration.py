@@ -11,6 +11,7 @@ The two algorithms live in :mod:`.heat_registration` (registration, §5.2) and
 module gathers their public names.
 """
 
+from ..descriptors.hks import LN10_4  # noqa: F401  (importable from here before the split)
 from .geodesic_sampling import edge_graph, farthest_points
 from .heat_registration import (Registration, default_time, heat_kernel_coordinates_distance,
                                 register)
