@@ -81,19 +81,35 @@ class Basis:
         return out
 
     # ------------------------------------------------------------------ I/O
+    def to_arrays(self) -> dict:
+        """The basis as plain arrays (no pickle needed): ``eigenvalues``, ``eigenvectors``
+        and the CSR parts ``mass_data``, ``mass_indices``, ``mass_indptr`` of the (n, n) mass
+        matrix; :meth:`from_arrays` inverts it.  :meth:`save` writes these arrays, and a
+        retrieval index stores them in its shape files."""
+        m = self.mass.tocsr()
+        return dict(eigenvalues=self.eigenvalues, eigenvectors=self.eigenvectors,
+                    mass_data=m.data, mass_indices=m.indices, mass_indptr=m.indptr)
+
+    @classmethod
+    def from_arrays(cls, arrays, info: dict | None = None) -> Basis:
+        """The basis of :meth:`to_arrays` output (a mapping with at least those five keys;
+        ``mass_shape`` is optional: the mass matrix is square of the eigenvectors' rows)."""
+        n = len(arrays["eigenvectors"])
+        shape = tuple(arrays["mass_shape"]) if "mass_shape" in arrays else (n, n)
+        mass = sp.csr_matrix((arrays["mass_data"], arrays["mass_indices"],
+                              arrays["mass_indptr"]), shape=shape)
+        return cls(arrays["eigenvalues"], arrays["eigenvectors"], mass, info)
+
     def save(self, path) -> Path:
         """Write an ``.npz`` (no pickle) atomically (:func:`specgeo.io_safety.atomic_write`)."""
         path = Path(path)
         if path.suffix != ".npz":
             path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
         path.parent.mkdir(parents=True, exist_ok=True)
-        m = self.mass.tocsr()
         with atomic_write(path) as fh:
-            np.savez(fh, format=np.array(_FORMAT), eigenvalues=self.eigenvalues,
-                     eigenvectors=self.eigenvectors, mass_data=m.data,
-                     mass_indices=m.indices, mass_indptr=m.indptr,
-                     mass_shape=np.array(m.shape),
-                     info=np.array(json.dumps(self.info, default=_jsonable)))
+            np.savez(fh, format=np.array(_FORMAT), mass_shape=np.array(self.mass.shape),
+                     info=np.array(json.dumps(self.info, default=_jsonable)),
+                     **self.to_arrays())
         return path
 
     @classmethod
@@ -102,10 +118,7 @@ class Basis:
         with np.load(path, allow_pickle=False) as z:
             if "format" not in z.files or str(z["format"]) != _FORMAT:
                 raise ValueError(f"{path}: not a specgeo basis file")
-            mass = sp.csr_matrix((z["mass_data"], z["mass_indices"], z["mass_indptr"]),
-                                 shape=tuple(z["mass_shape"]))
-            return cls(z["eigenvalues"], z["eigenvectors"], mass, json.loads(str(z["info"])))
-
+            return cls.from_arrays(z, json.loads(str(z["info"])))
 
 def _jsonable(x):
     if isinstance(x, np.generic):
