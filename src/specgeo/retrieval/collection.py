@@ -32,220 +32,35 @@ Times of heat kernels are relative to each shape (``t = c / λ₂``) and heat ke
 multiplied by the area, so ``bow`` (spatial) and ``bofg`` are scale invariant with SI-HKS;
 plain HKS uses the same absolute times for every shape (from the collection's median
 ``λ₂`` and ``λ_k``) as in Shape Google, and is therefore not.
+
+The pieces: :mod:`.index_files` (checked files, ``index.json`` validation),
+:mod:`.records` (the per-shape work and its shape file), :mod:`.methods` (the four
+methods); this module holds the :class:`Index`, :func:`build_index`, :func:`query` and
+:func:`retrieve`.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import os
-import re
 import tempfile
 import warnings
-import zipfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.spatial.distance import cdist
 
-from ..errors import IndexFormatError, InputError, SpecgeoError, SpecgeoWarning
-from ..io_safety import atomic_write
-from ..mesh.core import Mesh
-from ..spectrum.basis import Basis
+from ..errors import IndexFormatError, InputError, SpecgeoWarning
 from . import parallel
-
-FORMAT, RECORD_FORMAT, DESCRIPTOR_FORMAT = ("specgeo-index-1", "specgeo-shape-record-1",
-                                            "specgeo-descriptors-1")
-MESH_SUFFIXES = (".off", ".obj", ".ply", ".stl", ".vtk")
-METHODS = ("shapedna", "gps", "bow", "bofg")
-#: default parameters of each method (override with ``params=``)
-DEFAULTS = {
-    "shapedna": dict(k=50, normalize="area", reweight=True, metric="euclidean"),
-    "gps": dict(d=15, n_samples=600, shells=4, bins=32, r_max=1.1, metric="l1"),
-    "bow": dict(descriptor="si_hks", size=48, sigma=None, tfidf=True, presence=0.002,
-                spatial=False, heat_time=0.1, bits=0, hks_times=16),
-    "bofg": dict(descriptor="si_hks", size=8, rings=2, max_features=50, feature_time=0.1,
-                 heat_time=0.1, hks_times=16),
-}
-BASIS_DEFAULTS = dict(k=100, mass="fem")
+from .evaluation import by_category, evaluate, plot_precision_recall
+from .index_files import (_UNREADABLE, DESCRIPTOR_FORMAT, FORMAT, MESH_SUFFIXES,  # noqa: F401
+                          METHODS, RECORD_FORMAT, _read_checked, _slug, _validated,
+                          _write_checked, _write_json, arrays_sha256, list_meshes)
+from .labels import labels_for
+from .methods import DEFAULTS, METHOD_IMPL
+from .records import (BASIS_DEFAULTS, Record, _load_record, _meta, _reusable,  # noqa: F401
+                      _save_record, compute_record)
 
 
-# ------------------------------------------------------------------ files
-def _write_json(path: Path, obj) -> None:
-    with atomic_write(path, "w") as fh:
-        json.dump(obj, fh, indent=1, allow_nan=False)
-
-
-def _write_npz(path: Path, **arrays) -> None:
-    with atomic_write(path) as fh:
-        np.savez(fh, **arrays)
-
-
-def arrays_sha256(arrays: dict) -> str:
-    """SHA-256 of named arrays: name, dtype, shape and bytes of each, in name order."""
-    h = hashlib.sha256()
-    for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
-
-
-#: what np.load / zipfile raise on a damaged .npz
-_UNREADABLE = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError)
-
-
-def _read_checked(path: Path, what: str) -> dict:
-    """All arrays of an ``.npz`` written with a ``checksum`` member, verified.
-
-    Raises :class:`IndexFormatError` naming the file when it cannot be read or its arrays
-    do not match their checksum."""
-    try:
-        with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except _UNREADABLE as exc:
-        raise IndexFormatError(f"{path}: unreadable {what} ({type(exc).__name__}: {exc})") \
-            from None
-    stored = str(arrays.pop("checksum", ""))
-    if stored != arrays_sha256(arrays):
-        raise IndexFormatError(f"{path}: {what} fails its checksum (tampered or corrupt)")
-    return arrays
-
-
-def _write_checked(path: Path, **arrays) -> None:
-    _write_npz(path, checksum=np.array(arrays_sha256(arrays)), **arrays)
-
-
-def list_meshes(folder_or_list) -> list[tuple[str, Path]]:
-    """``(name, path)`` of the meshes of a folder (recursive, by suffix, sorted) or of a list
-    file (one path per line, relative to the list file; ``#`` starts a comment)."""
-    src = Path(folder_or_list)
-    if src.is_dir():
-        return [(p.relative_to(src).as_posix(), p) for p in sorted(src.rglob("*"))
-                if p.is_file() and p.suffix.lower() in MESH_SUFFIXES]
-    if not src.is_file():
-        raise FileNotFoundError(f"{src}: no such folder or list file")
-    out = []
-    for line in src.read_text().splitlines():
-        line = line.split("#", 1)[0].strip()
-        if line:
-            p = Path(line)
-            out.append((line, p if p.is_absolute() else src.parent / p))
-    if len({n for n, _ in out}) != len(out):
-        raise ValueError(f"{src}: a mesh is listed twice")
-    return out
-
-
-def _slug(name: str) -> str:
-    safe = re.sub(r"[^A-Za-z0-9._-]+", "_", name)[-80:]
-    return f"{safe}-{hashlib.sha1(name.encode()).hexdigest()[:8]}"
-
-
-# ------------------------------------------------------------------ per-shape work
-def compute_record(data: bytes, suffix: str, k: int, mass: str) -> dict:
-    """The stored part of one shape, from the bytes of its mesh file: the repaired mesh,
-    its first ``k + c − 1`` cotangent/``mass`` eigenpairs (c connected components, so at
-    least ``k − 1`` non-zero modes), area and enclosed volume (NaN if open).
-    Bad input returns ``{"error": message}`` (no retry helps it)."""
-    from ..mesh import read_mesh, repair
-    from ..operators import cotan_laplacian
-    from ..spectrum import eigenbasis
-    from .shapedna import enclosed_volume
-
-    tmp = tempfile.mkdtemp()
-    path = Path(tmp) / f"mesh{suffix}"
-    try:
-        path.write_bytes(data)
-        mesh = read_mesh(path)
-        if not isinstance(mesh, Mesh):
-            raise ValueError(f"a retrieval index takes triangle meshes, got {type(mesh).__name__}")
-        fixed = repair(mesh)
-        mesh = fixed.mesh
-        if mesh.n_vertices < 4:
-            raise ValueError(f"{mesh.n_vertices} vertices left after repair")
-        k_zero = int(k) + mesh.n_components - 1   # one zero mode per component
-        basis = eigenbasis(cotan_laplacian(mesh, mass=mass), min(k_zero, mesh.n_vertices - 1))
-    except (SpecgeoError, ValueError, OSError) as exc:
-        return {"error": f"{type(exc).__name__}: {exc}".replace(str(path), "<mesh>")}
-    finally:
-        path.unlink(missing_ok=True)
-        os.rmdir(tmp)
-    try:
-        volume = enclosed_volume(mesh)
-    except ValueError:
-        volume = float("nan")
-    m = basis.mass
-    return dict(vertices=mesh.vertices, faces=mesh.faces, eigenvalues=basis.eigenvalues,
-                eigenvectors=basis.eigenvectors, mass_data=m.data, mass_indices=m.indices,
-                mass_indptr=m.indptr, n_zero=int(basis.info["n_zero"]), area=mesh.area,
-                volume=volume, repair_log=fixed.log, seconds=float(basis.info["seconds"]))
-
-
-@dataclass
-class Record:
-    """One stored shape: its (repaired) ``mesh``, ``basis`` and ``meta`` (provenance,
-    area, volume, repair log)."""
-
-    name: str
-    mesh: Mesh
-    basis: Basis
-    meta: dict
-
-    @classmethod
-    def from_result(cls, name: str, res: dict, meta: dict) -> Record:
-        n = len(res["vertices"])
-        mass = sp.csr_matrix((res["mass_data"], res["mass_indices"], res["mass_indptr"]),
-                             shape=(n, n))
-        basis = Basis(res["eigenvalues"], res["eigenvectors"], mass,
-                      {"n_zero": int(res["n_zero"])})
-        return cls(name, Mesh(res["vertices"], res["faces"]), basis, meta)
-
-
-def _meta(name, sha, basis_params, res) -> dict:
-    return dict(format=RECORD_FORMAT, source=name, sha256=sha, basis=basis_params,
-                area=float(res["area"]), volume=float(res["volume"]),
-                n_zero=int(res["n_zero"]), repair_log=list(res["repair_log"]),
-                seconds=res["seconds"])
-
-
-_RECORD_ARRAYS = ("vertices", "faces", "eigenvalues", "eigenvectors", "mass_data",
-                  "mass_indices", "mass_indptr")
-
-
-def _save_record(path: Path, res: dict, meta: dict) -> None:
-    _write_checked(path, meta=np.array(json.dumps(meta)),  # volume NaN: Python JSON
-                   **{k: res[k] for k in _RECORD_ARRAYS})
-
-
-def _load_record(path: Path) -> tuple[dict, dict]:
-    """``(arrays, meta)`` of a shape file, checksum verified (:class:`IndexFormatError`)."""
-    arrays = _read_checked(path, "shape file")
-    try:
-        meta = json.loads(str(arrays.pop("meta")))
-        missing = [k for k in _RECORD_ARRAYS if k not in arrays]
-    except _UNREADABLE as exc:
-        raise IndexFormatError(f"{path}: unreadable shape file ({exc})") from None
-    if meta.get("format") != RECORD_FORMAT or missing:
-        raise IndexFormatError(f"{path}: not a shape file of this version")
-    return arrays, meta
-
-
-def _reusable(path: Path, sha: str, basis_params: dict) -> bool:
-    """Whether the shape file at ``path`` is complete, intact and up to date (a damaged
-    one is reported with a warning, to be recomputed)."""
-    if not path.is_file():
-        return False
-    try:
-        _, meta = _load_record(path)
-    except IndexFormatError as exc:
-        warnings.warn(f"{exc}; recomputing it", SpecgeoWarning, stacklevel=3)
-        return False
-    return meta["sha256"] == sha and meta["basis"] == basis_params
-
-
-# ------------------------------------------------------------------ the index
 class Index:
     """An index folder written by :func:`build_index` (see the module docstring).
 
@@ -299,7 +114,6 @@ class Index:
         return {**p, **(overrides or {})}
 
     def labels(self, csv_path=None) -> list[str]:
-        from .labels import labels_for
         return labels_for(self.names, csv_path)
 
     # ---------------------------------------------------------- descriptors
@@ -377,227 +191,6 @@ def _state_from_npz(z: dict) -> dict:
     return state
 
 
-_INDEX_KEYS = ("format", "method", "basis", "params", "entries")
-_ENTRY_KEYS = ("name", "file", "sha256", "status", "error")
-_SHAPE_FILE = re.compile(r"[A-Za-z0-9._-]+\.npz")
-
-
-def _validated(f: Path) -> dict:
-    """The content of an ``index.json``, checked: every key present, every shape file a
-    plain name inside ``shapes/`` (no path can leave the index)."""
-    try:
-        info = json.loads(f.read_text())
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise IndexFormatError(f"{f}: not valid JSON ({exc})") from None
-    if not isinstance(info, dict) or info.get("format") != FORMAT:
-        raise IndexFormatError(f"{f}: not a specgeo index file (format {FORMAT!r} expected)")
-    missing = [k for k in _INDEX_KEYS if k not in info]
-    if missing:
-        raise IndexFormatError(f"{f}: missing key(s) {', '.join(missing)}")
-    basis = info["basis"]
-    if (not isinstance(basis, dict) or not isinstance(basis.get("k"), int)
-            or not isinstance(basis.get("mass"), str)):
-        raise IndexFormatError(f"{f}: 'basis' must hold an integer k and a mass name")
-    if info["method"] not in METHODS or not isinstance(info["params"], dict):
-        raise IndexFormatError(f"{f}: unknown method {info['method']!r} or bad 'params'")
-    if not isinstance(info["entries"], list):
-        raise IndexFormatError(f"{f}: 'entries' must be a list")
-    for i, e in enumerate(info["entries"]):
-        if not isinstance(e, dict) or [k for k in _ENTRY_KEYS if k not in e]:
-            raise IndexFormatError(f"{f}: entry {i} lacks one of {', '.join(_ENTRY_KEYS)}")
-        if not (isinstance(e["file"], str) and _SHAPE_FILE.fullmatch(e["file"])
-                and e["file"] not in (".npz", "..npz")):
-            raise IndexFormatError(f"{f}: entry {i} names the shape file {e['file']!r}, "
-                                   "which is not a plain file name inside shapes/")
-    return info
-
-
-# ------------------------------------------------------------------ methods
-def _common_modes(records, wanted: int) -> int:
-    """``wanted``, or fewer if some shape has fewer non-zero eigenpairs (vectors of every
-    shape must have the same length)."""
-    return int(min([wanted] + [r.basis.k - r.meta["n_zero"] for r in records]))
-
-
-class _ShapeDNA:
-    @classmethod
-    def fit(cls, records, p):
-        state = {"k": _common_modes(records, p["k"])}
-        return cls.transform(records, p, state), state
-
-    @staticmethod
-    def transform(records, p, state):
-        from .shapedna import shapedna
-        scale = {"area": lambda m: m["area"], "volume": lambda m: m["volume"] ** (2 / 3),
-                 None: lambda m: 1.0}[p["normalize"]]
-        return np.array([shapedna(r.basis.eigenvalues, scale(r.meta), k=state["k"],
-                                  reweight=p["reweight"], n_zero=r.meta["n_zero"])
-                         for r in records])
-
-    @staticmethod
-    def distances(A, B, p):
-        return cdist(A, B, p["metric"])
-
-
-class _GPS:
-    @classmethod
-    def fit(cls, records, p):
-        state = {"d": _common_modes(records, p["d"])}
-        return cls.transform(records, p, state), state
-
-    @staticmethod
-    def transform(records, p, state):
-        from .gps_histograms import d2_histograms
-        return np.array([d2_histograms(r.basis, state["d"], p["n_samples"], p["shells"],
-                                       p["bins"], p["r_max"]).ravel() for r in records])
-
-    @staticmethod
-    def distances(A, B, p):
-        if p["metric"] == "chi2":
-            from .gps_histograms import distance
-            return np.array([[distance(a, b, "chi2") for b in B] for a in A])
-        return cdist(A, B, {"l1": "cityblock", "l2": "euclidean"}[p["metric"]])
-
-
-def _point_descriptors(rec, p, state):
-    from ..descriptors import hks, si_hks
-    if p["descriptor"] == "si_hks":
-        return si_hks(rec.basis)
-    if p["descriptor"] == "hks":
-        return hks(rec.basis, times=state["times"])
-    raise ValueError(f"descriptor must be 'si_hks' or 'hks', got {p['descriptor']!r}")
-
-
-def _collection_times(records, p) -> dict:
-    """Plain HKS: the same absolute times for every shape (Shape Google), log-spaced between
-    ``4 ln10 / median λ_k`` and ``4 ln10 / median λ₂`` of the collection."""
-    if p["descriptor"] != "hks":
-        return {}
-    lo = np.median([r.basis.eigenvalues[-1] for r in records])
-    hi = np.median([r.basis.eigenvalues[r.meta["n_zero"]] for r in records])
-    return {"times": np.geomspace(4 * np.log(10) / lo, 4 * np.log(10) / hi, p["hks_times"])}
-
-
-def _lambda2(rec) -> float:
-    return float(rec.basis.eigenvalues[rec.meta["n_zero"]])
-
-
-class _BoW:
-    @classmethod
-    def fit(cls, records, p):
-        from .bag_of_words import BinaryCodes, TfIdf, Vocabulary
-        state = _collection_times(records, p)
-        vocab = Vocabulary(p["size"], p["sigma"], log=p["descriptor"] == "hks").fit(
-            [_point_descriptors(r, p, state) for r in records])
-        state.update(_vocab_state(vocab))
-        raw = cls._raw(records, p, state)
-        if p["tfidf"] and not p["spatial"]:
-            state["idf"] = TfIdf(p["presence"]).fit(raw).idf_
-        vectors = cls._weighted(raw, p, state)
-        if p["bits"]:
-            codes = BinaryCodes(p["bits"]).fit(vectors)
-            state.update(code_mean=codes.mean_, code_planes=codes.planes_)
-            vectors = codes.encode(vectors)
-        return vectors, state
-
-    @staticmethod
-    def _raw(records, p, state):
-        vocab = _vocab_from_state(state)
-        out = []
-        for r in records:
-            X = _point_descriptors(r, p, state)
-            if p["spatial"]:
-                F = vocab.spatial_bag_of_words(X, r.basis, p["heat_time"] / _lambda2(r))
-                out.append(F.ravel() / r.meta["area"])
-            else:
-                out.append(vocab.bag_of_words(X, np.asarray(r.basis.mass.sum(axis=1)).ravel()))
-        return np.array(out)
-
-    @staticmethod
-    def _weighted(raw, p, state):
-        from .bag_of_words import TfIdf
-        if "idf" in state:
-            t = TfIdf(p["presence"])
-            t.idf_ = state["idf"]
-            return t.transform(raw)
-        return raw / raw.sum(axis=1, keepdims=True)
-
-    @classmethod
-    def transform(cls, records, p, state):
-        from .bag_of_words import BinaryCodes
-        vectors = cls._weighted(cls._raw(records, p, state), p, state)
-        if p["bits"]:
-            codes = BinaryCodes(p["bits"])
-            codes.mean_, codes.planes_ = state["code_mean"], state["code_planes"]
-            vectors = codes.encode(vectors)
-        return vectors
-
-    @staticmethod
-    def distances(A, B, p):
-        if p["bits"]:
-            from .bag_of_words import hamming
-            return hamming(A, B).astype(np.float64)
-        return cdist(A, B, "cityblock")
-
-
-def _vocab_state(vocab) -> dict:
-    return dict(words=vocab.words_, mean=vocab.mean_, scale=vocab.scale_, sigma=vocab.sigma_,
-                log=vocab.log)
-
-
-def _vocab_from_state(state):
-    from .bag_of_words import Vocabulary
-    v = Vocabulary(len(state["words"]), log=bool(state["log"]))
-    v.words_, v.mean_, v.scale_, v.sigma_ = (state["words"], state["mean"], state["scale"],
-                                             float(state["sigma"]))
-    return v
-
-
-class _BoFG:
-    @staticmethod
-    def _features(rec, p, state):
-        from ..descriptors import hks
-        from .feature_graphs import hks_extrema
-        t = p["feature_time"] / _lambda2(rec)
-        F = hks_extrema(rec.mesh.adjacency, hks(rec.basis, times=[t])[:, 0], p["rings"],
-                        p["max_features"])
-        return F, _point_descriptors(rec, p, state)[F]
-
-    @classmethod
-    def fit(cls, records, p):
-        from .bag_of_words import Vocabulary
-        state = _collection_times(records, p)
-        feats = [cls._features(r, p, state) for r in records]
-        size = min(p["size"], sum(len(F) for F, _ in feats))
-        vocab = Vocabulary(size, log=p["descriptor"] == "hks").fit([X for _, X in feats])
-        state.update(_vocab_state(vocab))
-        return np.array([cls._spectra(r, f, p, state) for r, f in zip(records, feats)]), state
-
-    @staticmethod
-    def _spectra(rec, feat, p, state):
-        from ..filters import heat
-        from ..kernels.truncated import kernel_rows
-        from .feature_graphs import feature_graph_spectra
-        F, X = feat
-        H = kernel_rows(rec.basis, heat(p["heat_time"] / _lambda2(rec)), F)[:, F]
-        theta = _vocab_from_state(state).assign(X)
-        return feature_graph_spectra(theta, rec.meta["area"] * 0.5 * (H + H.T)).ravel()
-
-    @classmethod
-    def transform(cls, records, p, state):
-        return np.array([cls._spectra(r, cls._features(r, p, state), p, state) for r in records])
-
-    @staticmethod
-    def distances(A, B, p):
-        from .feature_graphs import N_EIG
-        a, b = A.reshape(len(A), -1, N_EIG), B.reshape(len(B), -1, N_EIG)
-        return np.linalg.norm(a[:, None] - b[None], axis=3).sum(axis=2)
-
-
-METHOD_IMPL = {"shapedna": _ShapeDNA, "gps": _GPS, "bow": _BoW, "bofg": _BoFG}
-
-
-# ------------------------------------------------------------------ building
 def build_index(folder_or_list, out, method: str = "shapedna", workers: int | None = None,
                 scheduler: str | None = None, progress=None, *, k: int = BASIS_DEFAULTS["k"],
                 mass: str = BASIS_DEFAULTS["mass"], params: dict | None = None,
@@ -691,8 +284,6 @@ def retrieve(folder, labels=None, method: str = "shapedna", plot=None, *, index=
     ``classes``, ``confusion``, ``failed`` and, when the CSV has a ``category`` column,
     ``categories`` (the same statistics per robustness category).  ``plot`` writes the
     precision–recall curves (overall and per category) to that PNG."""
-    from .evaluation import by_category, evaluate, plot_precision_recall
-    from .labels import labels_for
 
     with tempfile.TemporaryDirectory() as tmp:
         idx = build_index(folder, index or tmp, method, workers, scheduler, progress, k=k,
