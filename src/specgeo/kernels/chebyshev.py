@@ -30,13 +30,11 @@ import warnings
 import numpy as np
 import scipy.fft
 import scipy.linalg as sla
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError, SpecgeoWarning
 from ..filters import SpectralFilter
-from ..linalg import factorize
-from ..operators.base import Operator
+from ..operators.free import FreeOperator, free_operator
 
 #: :func:`lambda_max` returns the Lanczos estimate times ``1 + LMAX_MARGIN``
 LMAX_MARGIN = 0.01
@@ -45,92 +43,6 @@ MAX_ORDER = 5000
 #: orders above this draw a :class:`SpecgeoWarning` (heat: t·λ_max ≳ 6·10⁴ at tol 1e-8)
 WARN_ORDER = 1000
 _DENSE_BELOW = 16  # free vertices under which lambda_max uses a dense solver
-
-
-class FreeOperator:
-    """``L̃ = B⁻¹L`` on the free vertices of an :class:`Operator`, with the mass solve prepared
-    once (a division for a diagonal mass, one Cholesky factorization otherwise).
-
-    Shared by the spectrum-free evaluators.  A full function ``f`` enters as the B-orthogonal
-    projection ``u`` onto functions vanishing at the constrained vertices,
-    ``B_ff u = (B f)_f`` — so a result agrees with the truncated evaluator
-    ``Φ g(Λ) Φᵀ B f`` with a complete basis; for a function that is already zero there (or a
-    diagonal mass) ``u`` is just ``f`` on the free vertices.
-    """
-
-    def __init__(self, op: Operator):
-        if not isinstance(op, Operator):
-            raise TypeError(f"expected an Operator, got {type(op).__name__}")
-        self.op = op
-        self.free = op.free
-        if len(self.free) == 0:
-            raise ValueError("the operator has no free vertex")
-        L, B = op.restricted()
-        if not (np.isfinite(L.data).all() and np.isfinite(B.data).all()):
-            raise ValueError("operator has non-finite entries")
-        self.L, self.B = sp.csr_matrix(L), sp.csr_matrix(B)
-        self.constrained = len(self.free) < op.n
-        if op.mass_is_diagonal:
-            d = self.B.diagonal()
-            if not (d > 0).all():
-                raise ValueError("the mass matrix has non-positive diagonal entries on free "
-                                 "vertices")
-            self._inv_mass = 1.0 / d
-            self._fac = None
-        else:
-            self._inv_mass = None
-            self._fac = factorize(self.B.tocsc())
-
-    @property
-    def n(self) -> int:
-        return self.op.n
-
-    @property
-    def size(self) -> int:
-        """The number of free vertices."""
-        return len(self.free)
-
-    def solve_mass(self, x: np.ndarray) -> np.ndarray:
-        """``B⁻¹ x`` (free vertices; (m,) or (m, c))."""
-        if self._fac is not None:
-            return self._fac.solve(x)
-        return x * (self._inv_mass if x.ndim == 1 else self._inv_mass[:, None])
-
-    def apply(self, x: np.ndarray) -> np.ndarray:
-        """``L̃ x = B⁻¹ L x`` (free vertices)."""
-        return self.solve_mass(self.L @ x)
-
-    def inner(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Column-wise B-inner products ``xᵀ B y`` of (m, c) arrays → (c,)."""
-        return np.einsum("ic,ic->c", x, self.B @ y)
-
-    def gather(self, f) -> np.ndarray:
-        """The free part ``u`` (m, c) of (n,) or (n, c) functions (see the class docstring)."""
-        f = np.asarray(f, dtype=np.float64)
-        if f.ndim not in (1, 2) or f.shape[0] != self.n:
-            raise ValueError(f"f must be (n,) or (n, c) with n = {self.n}, got {f.shape}")
-        if not np.isfinite(f).all():
-            raise ValueError("f has non-finite values")
-        f2 = f.reshape(self.n, -1)
-        u = f2[self.free]
-        if self.constrained and self._fac is not None:
-            fixed = np.flatnonzero(self.op.constrained)
-            coupling = self.op.mass[self.free][:, fixed] @ f2[fixed]
-            if np.any(coupling):
-                u = u + self.solve_mass(coupling)
-        return u
-
-    def scatter(self, y: np.ndarray, f_shape: tuple, bank: int | None) -> np.ndarray:
-        """Free-vertex results ``y`` (m, c[, q]) as full arrays shaped like ``f`` (plus the
-        bank axis), zero at constrained vertices."""
-        tail = tuple(f_shape[1:]) + (() if bank is None else (bank,))
-        out = np.zeros((self.n,) + tail, dtype=y.dtype)
-        out[self.free] = y.reshape((self.size,) + tail)
-        return out
-
-
-def _free(op) -> FreeOperator:
-    return op if isinstance(op, FreeOperator) else FreeOperator(op)
 
 
 def check_filter(g) -> SpectralFilter:
@@ -153,7 +65,7 @@ def lambda_max(op, margin: float = LMAX_MARGIN, tol: float = 1e-4) -> float:
     """
     if not margin >= 0:
         raise ValueError(f"margin must be ≥ 0, got {margin}")
-    A = _free(op)
+    A = free_operator(op)
     if A.size <= _DENSE_BELOW:
         top = sla.eigh(A.L.toarray(), A.B.toarray(), eigvals_only=True)[-1]
     else:
@@ -258,7 +170,7 @@ class ChebyshevFilter:
     def __init__(self, op, g, order: int | None = None, tol: float = 1e-8,
                  lmax: float | None = None):
         self.g = check_filter(g)
-        self.operator = _free(op)
+        self.operator = free_operator(op)
         self.lmax = lambda_max(self.operator) if lmax is None else _check_lmax(lmax)
         self.order = int(chebyshev_order(self.g, self.lmax, tol) if order is None else order)
         self.coefficients = chebyshev_coefficients(self.g, self.lmax, self.order)

@@ -41,7 +41,8 @@ from ..operators.base import Operator
 from ..sources import check_free
 from ..spectrum.basis import Basis
 from . import truncated
-from .chebyshev import FreeOperator, chebyshev_apply, lambda_max
+from ..operators.free import FreeOperator
+from .chebyshev import chebyshev_apply, lambda_max
 from .krylov import krylov_heat
 from .stepping import backward_euler, taylor
 

@@ -27,7 +27,8 @@ from threadpoolctl import threadpool_limits
 
 from ..errors import ConvergenceError
 from ..filters import heat
-from .chebyshev import FreeOperator, _free, check_filter
+from ..operators.free import FreeOperator, free_operator
+from .chebyshev import check_filter
 
 #: steps between two convergence checks
 CHECK_EVERY = 4
@@ -101,7 +102,7 @@ def _check_args(g, tol, maxiter):
 
 
 def _run(op, g, f, tol, maxiter, check) -> np.ndarray:
-    A = _free(op)
+    A = free_operator(op)
     f = np.asarray(f, dtype=np.float64)
     u = A.gather(f)
     # one BLAS thread: the products with the thin basis gain nothing from threads, and

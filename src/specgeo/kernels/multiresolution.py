@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 
 from ..mesh.core import Mesh
 from ..operators.cotangent import cotan_laplacian
-from .chebyshev import FreeOperator
+from ..operators.free import FreeOperator
 from .heat import heat_diffuse, heat_kernel
 
 #: default: a level may be used at time t when its mean edge length is ≤ RESOLUTION·√t

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..linalg import factorize
-from .chebyshev import _free
+from ..operators.free import free_operator
 
 
 def _times(t) -> tuple[np.ndarray, int | None]:
@@ -35,7 +35,7 @@ def backward_euler(op, f, t, steps: int = 1) -> np.ndarray:
     ``(B + (t/steps) L) F_k = B F_{k−1}`` — one factorization per time."""
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps}")
-    A = _free(op)
+    A = free_operator(op)
     ts, bank = _times(t)
     f = np.asarray(f, dtype=np.float64)
     u = A.gather(f)
@@ -52,7 +52,7 @@ def backward_euler(op, f, t, steps: int = 1) -> np.ndarray:
 def taylor(op, f, t) -> np.ndarray:
     """First-order Taylor ``B F = (B − t L) f``: ``F = f − t L̃ f`` (one mass solve for all
     times)."""
-    A = _free(op)
+    A = free_operator(op)
     ts, bank = _times(t)
     f = np.asarray(f, dtype=np.float64)
     u = A.gather(f)

@@ -17,5 +17,6 @@ __all__ = ["Operator", "MASS_KINDS", "cotan_laplacian", "cotan_stiffness", "mass
            "angle_defects", "gaussian_curvature", "scale_invariant_laplacian",
            "tet_laplacian", "tet_mass", "tet_stiffness"]
 from .poisson import PoissonSolver, boundary_load, solve_poisson  # noqa: E402
+from .free import FreeOperator, free_operator  # noqa: E402
 
-__all__ += ["PoissonSolver", "boundary_load", "solve_poisson"]
+__all__ += ["PoissonSolver", "boundary_load", "solve_poisson", "FreeOperator", "free_operator"]
