@@ -18,7 +18,9 @@ from .base import Operator
 
 class FreeOperator:
     """``L̃ = B⁻¹L`` on the free vertices of an :class:`Operator`, with the mass solve prepared
-    once (a division for a diagonal mass, one Cholesky factorization otherwise).
+    once (a division for a diagonal mass; otherwise one Cholesky factorization, made on the
+    first mass solve, so that a caller who never solves with B, such as the backward-Euler
+    heat solver, does not pay for it).
 
     Shared by the spectrum-free evaluators.  A full function ``f`` enters as the B-orthogonal
     projection ``u`` onto functions vanishing at the constrained vertices,
@@ -45,10 +47,9 @@ class FreeOperator:
                 raise ValueError("the mass matrix has non-positive diagonal entries on free "
                                  "vertices")
             self._inv_mass = 1.0 / d
-            self._fac = None
         else:
             self._inv_mass = None
-            self._fac = factorize(self.B.tocsc())
+        self._fac = None
 
     @property
     def n(self) -> int:
@@ -61,7 +62,9 @@ class FreeOperator:
 
     def solve_mass(self, x: np.ndarray) -> np.ndarray:
         """``B⁻¹ x`` (free vertices; (m,) or (m, c))."""
-        if self._fac is not None:
+        if self._inv_mass is None:
+            if self._fac is None:
+                self._fac = factorize(self.B.tocsc())
             return self._fac.solve(x)
         return x * (self._inv_mass if x.ndim == 1 else self._inv_mass[:, None])
 
@@ -82,7 +85,7 @@ class FreeOperator:
             raise ValueError("f has non-finite values")
         f2 = f.reshape(self.n, -1)
         u = f2[self.free]
-        if self.constrained and self._fac is not None:
+        if self.constrained and self._inv_mass is None:
             fixed = np.flatnonzero(self.op.constrained)
             coupling = self.op.mass[self.free][:, fixed] @ f2[fixed]
             if np.any(coupling):
