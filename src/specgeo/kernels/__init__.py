@@ -4,6 +4,8 @@
 * spectrum-free, on an :class:`~specgeo.operators.Operator`: :mod:`.chebyshev` (polynomial,
   any smooth filter), :mod:`.krylov` (Lanczos projection), :mod:`.rational` (Padé–Chebyshev,
   heat), :mod:`.stepping` (backward Euler, Taylor: the low-order baselines);
+* :mod:`.heat_solver` — :class:`HeatSolver`, backward-Euler heat flow with its factorization
+  kept for many right-hand sides (and the one-shot :func:`heat_solve`);
 * :mod:`.heat` — ``heat_diffuse``, ``heat_kernel``, ``optimal_diffusion_scale`` over all of
   them;
 * :mod:`.multiresolution` — the heat kernel on a hierarchy of simplified meshes (Vaxman et al.
@@ -19,6 +21,7 @@ from . import truncated
 from .chebyshev import (ChebyshevFilter, chebyshev_apply, chebyshev_coefficients,
                         chebyshev_order, lambda_max)
 from .heat import ScaleCurve, heat_diffuse, heat_kernel, optimal_diffusion_scale
+from .heat_solver import HeatSolver, heat_solve
 from .krylov import krylov_apply, krylov_heat
 from .multiresolution import MultiresolutionHeatKernel
 from .stepping import backward_euler, taylor
@@ -69,4 +72,5 @@ def apply_filter(source, g, f, method: str = "auto", **opts):
 __all__ = ["truncated", "apply_filter", "heat_diffuse", "heat_kernel", "optimal_diffusion_scale",
            "ScaleCurve", "lambda_max", "chebyshev_coefficients", "chebyshev_order",
            "chebyshev_apply", "ChebyshevFilter", "krylov_apply", "krylov_heat",
-           "backward_euler", "taylor", "FILTER_METHODS", "MultiresolutionHeatKernel"]
+           "backward_euler", "taylor", "FILTER_METHODS", "MultiresolutionHeatKernel",
+           "HeatSolver", "heat_solve"]

@@ -38,10 +38,10 @@ from scipy.sparse.csgraph import connected_components
 from ..errors import SpecgeoWarning
 from ..filters import heat
 from ..operators.base import Operator
+from ..operators.free import FreeOperator
 from ..sources import check_free
 from ..spectrum.basis import Basis
 from . import truncated
-from ..operators.free import FreeOperator
 from .chebyshev import chebyshev_apply, lambda_max
 from .krylov import krylov_heat
 from .stepping import backward_euler, taylor

@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..linalg import factorize
 from ..operators.free import free_operator
+from .heat_solver import HeatSolver, _steps
 
 
 def _times(t) -> tuple[np.ndarray, int | None]:
@@ -32,20 +32,17 @@ def _times(t) -> tuple[np.ndarray, int | None]:
 
 def backward_euler(op, f, t, steps: int = 1) -> np.ndarray:
     """``F(t)`` after ``steps`` backward-Euler steps of size ``t/steps``:
-    ``(B + (t/steps) L) F_k = B F_{k−1}`` — one factorization per time."""
-    if int(steps) != steps or steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps}")
+    ``(B + (t/steps) L) F_k = B F_{k−1}`` — one factorization per time
+    (:class:`~specgeo.kernels.heat_solver.HeatSolver`; build one yourself to reuse it
+    for many functions)."""
+    steps = _steps(steps)
     A = free_operator(op)
     ts, bank = _times(t)
     f = np.asarray(f, dtype=np.float64)
     u = A.gather(f)
     out = np.empty(u.shape + (len(ts),))
     for i, ti in enumerate(ts):
-        solve = factorize((A.B + (ti / steps) * A.L).tocsc()).solve
-        F = u
-        for _ in range(int(steps)):
-            F = solve(A.B @ F)
-        out[..., i] = F
+        out[..., i] = HeatSolver(A, ti, steps).apply_free(u)
     return A.scatter(out if bank else out[..., 0], f.shape, bank)
 
 
