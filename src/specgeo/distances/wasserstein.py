@@ -20,7 +20,8 @@ distributions on a flat domain, where it equals the squared translation.
 ``H`` is applied by one of:
 
 ``"euler"``  ``((A + (t/s)L)⁻¹ A)^s`` — s backward-Euler steps with one prefactored Cholesky
-    factorization (A = diag(a); Solomon et al. take s = 1).  One step decays like
+    factorization (A = diag(a); Solomon et al. take s = 1), by
+    :class:`~specgeo.kernels.heat_solver.HeatSolver` with the lumped mass.  One step decays like
     ``exp(−r/√t)`` rather than ``exp(−r²/4t)``, so the cost it implies is not quite ``d²``;
     s steps converge to the heat kernel, the error falling like 1/s.  Measured on a
     1358-vertex rectangle, Gaussian bumps (σ = 0.05) 0.3 apart, t = 8h², against "expm":
@@ -47,7 +48,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError, SpecgeoWarning
-from ..linalg import factorize
+from ..kernels.heat_solver import HeatSolver
 from ..mesh.core import Mesh
 from ..operators.base import Operator
 from ..operators.cotangent import cotan_laplacian
@@ -90,22 +91,15 @@ class _Heat:
         self.t = T_FACTOR * float(self.a.sum()) / len(self.a) if t is None else float(t)
         if not (np.isfinite(self.t) and self.t > 0):
             raise ValueError(f"t must be finite and positive, got {t}")
-        L = source.stiffness
         if heat == "euler":
-            self.steps = int(steps)
-            fac = factorize((sp.diags(self.a) + (self.t / steps) * L).tocsc(), spd=True)
-            self._step = lambda f: fac.solve(self.a[:, None] * f)
+            self._flow = HeatSolver(source, self.t, steps, mass="lumped").apply_free
         else:
-            self.steps = 1
             r = 1.0 / np.sqrt(self.a)
-            sym = (-self.t * (sp.diags(r) @ L @ sp.diags(r))).tocsr()
-            self._step = lambda f: r[:, None] * spla.expm_multiply(sym, f / r[:, None])
+            sym = (-self.t * (sp.diags(r) @ source.stiffness @ sp.diags(r))).tocsr()
+            self._flow = lambda f: r[:, None] * spla.expm_multiply(sym, f / r[:, None])
 
     def __call__(self, f: np.ndarray) -> np.ndarray:
-        out = f.reshape(len(self.a), -1)
-        for _ in range(self.steps):
-            out = self._step(out)
-        return out.reshape(f.shape)
+        return self._flow(f.reshape(len(self.a), -1)).reshape(f.shape)
 
 
 def _density(heat: _Heat, mu, name: str) -> np.ndarray:
