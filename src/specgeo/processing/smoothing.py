@@ -30,7 +30,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..filters import heat
-from ..linalg import factorize
+from ..kernels.heat_solver import ImplicitHeatStep
 from ..mesh.core import Mesh
 from ..operators.base import Operator
 from ..operators.cotangent import cotan_laplacian, cotan_stiffness
@@ -148,7 +148,9 @@ def implicit_smoothing(mesh: Mesh, t: float, iterations: int = 1, *, op: Operato
 
     ``op`` defaults to the cotangent Laplacian with lumped mass; ``rebuild=True`` rebuilds it
     from the current shape before each step (a discrete mean-curvature flow, Desbrun et al.
-    1999).  Stable for any ``t > 0``: a closed shape tends to its centroid as t → ∞."""
+    1999).  Stable for any ``t > 0``: a closed shape tends to its centroid as t → ∞.  Without
+    ``rebuild`` the factorization of ``B + tL`` is made once for all iterations
+    (:class:`~specgeo.kernels.heat_solver.ImplicitHeatStep`)."""
     if not (np.isfinite(t) and t > 0):
         raise ValueError(f"t must be finite and positive, got {t}")
     if rebuild and op is not None:
@@ -157,16 +159,15 @@ def implicit_smoothing(mesh: Mesh, t: float, iterations: int = 1, *, op: Operato
     fixed = mesh.boundary_vertices if boundary == "fixed" else np.zeros(0, np.int64)
     free = np.setdiff1d(np.flatnonzero(mesh.referenced), fixed)
     v = np.array(mesh.vertices)
-    current = op
+    step = None
     for _ in range(check_k(iterations, "iterations")):
-        if current is None or rebuild:
-            current = cotan_laplacian(Mesh(v.copy(), mesh.faces), mass="lumped")
-        if current.n != mesh.n_vertices:
-            raise ValueError(f"op has {current.n} vertices, the mesh {mesh.n_vertices}")
-        A = (current.mass + t * current.stiffness).tocsr()
-        rhs = (current.mass @ v)[free] - A[free][:, fixed] @ v[fixed]
-        v[free] = factorize(A[free][:, free]).solve(rhs)
-        v = _rescale(v, mesh.faces, vol0)
+        if step is None or rebuild:
+            current = op if op is not None and not rebuild else \
+                cotan_laplacian(Mesh(v.copy(), mesh.faces), mass="lumped")
+            if current.n != mesh.n_vertices:
+                raise ValueError(f"op has {current.n} vertices, the mesh {mesh.n_vertices}")
+            step = ImplicitHeatStep(current.stiffness, current.mass, t, free)
+        v = _rescale(step(v), mesh.faces, vol0)
     return Mesh(v, mesh.faces)
 
 
