@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..filters import ZERO_TOL, SpectralFilter
+from ..kernels import apply_filter
 from ..mesh.core import Mesh
 from ..operators.base import Operator
 from ..operators.cotangent import cotan_laplacian
@@ -84,17 +85,15 @@ def _tail(g: SpectralFilter, basis: Basis, tail) -> float:
 
 def filter_coordinates(basis: Basis, g, x, tail="auto") -> np.ndarray:
     """The truncated evaluator on (n, c) fields: ``Φ F(Λ) Φᵀ B x + tail·(x − Φ Φᵀ B x)``
-    (see the module docstring for ``tail``)."""
+    (see the module docstring for ``tail``); the first term is
+    :func:`specgeo.kernels.apply_filter` on the basis."""
     g = SpectralFilter.wrap(g)
     if g.is_bank:
         raise ValueError("geometry filtering takes a single filter; index the bank (g[j])")
     x = np.asarray(x, dtype=np.float64)
-    coef = basis.project(x)
-    low = basis.synthesize(coef)
-    w = g(basis.eigenvalues).reshape((-1,) + (1,) * (coef.ndim - 1))
-    out = basis.synthesize(w * coef)
+    out = apply_filter(basis, g, x)
     t = _tail(g, basis, tail)
-    return out + t * (x - low) if t else out
+    return out + t * (x - basis.synthesize(basis.project(x))) if t else out
 
 
 def filter_geometry(shape, g, *, basis: Basis | None = None, k: int | None = None,
@@ -127,13 +126,12 @@ def filter_geometry(shape, g, *, basis: Basis | None = None, k: int | None = Non
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     g = SpectralFilter.wrap(g)
     if method == "chebyshev":
-        from ..kernels.chebyshev import chebyshev_apply
         if op is None:
             if not isinstance(shape, Mesh):
                 raise TypeError("an Operator is needed when the shape is given as an array")
             op = cotan_laplacian(shape)
         x = coordinates(shape, op.n)
-        return like(shape, chebyshev_apply(op, g, x, tol=tol), op)
+        return like(shape, apply_filter(op, g, x, method="chebyshev", tol=tol), op)
     if basis is None and k is None:
         if g.rank is None:
             raise ValueError("the truncated evaluator needs a basis or k (the number of "
