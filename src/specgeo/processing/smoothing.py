@@ -30,13 +30,16 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..filters import heat
+from ..kernels.heat import optimal_diffusion_scale
 from ..kernels.heat_solver import ImplicitHeatStep
+from ..kernels.krylov import krylov_heat
 from ..mesh.core import Mesh
 from ..operators.base import Operator
 from ..operators.cotangent import cotan_laplacian, cotan_stiffness
 from ..operators.graph import graph_laplacian
 from ..spectrum import Basis
 from ._common import check_k
+from .filtering import filter_coordinates
 
 WEIGHTS = ("umbrella", "cotan")
 BOUNDARIES = ("fixed", "free")
@@ -187,15 +190,12 @@ def diffusion_smoothing(mesh: Mesh, t: float | None = None, *, op: Operator | No
         raise ValueError(f"operator/basis has {source.n} vertices, the mesh {mesh.n_vertices}")
     x = np.asarray(mesh.vertices)
     if t is None:
-        from ..kernels.heat import optimal_diffusion_scale
         t = optimal_diffusion_scale(source, x, times=times)[0]
     if not (np.isfinite(t) and t > 0):
         raise ValueError(f"t must be finite and positive, got {t}")
     if basis is not None:
-        from .filtering import filter_coordinates
         v = filter_coordinates(basis, heat(t), x)
     else:
-        from ..kernels.krylov import krylov_heat
         v = krylov_heat(source, x, float(t))
     return Mesh(_rescale(v, mesh.faces, vol0), mesh.faces)
 
