@@ -31,7 +31,8 @@ import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError
 from ..filters import SpectralFilter
-from ..kernels import truncated
+from ..kernels import apply_filter
+from ..kernels.chebyshev import ChebyshevFilter
 from ..linalg import factorize
 from ..operators.base import Operator
 from ..spectrum.basis import Basis
@@ -68,14 +69,13 @@ class Evaluator:
                 raise ValueError("chebyshev options need method='chebyshev' (an Operator)")
             self.weights = self.g(source.eigenvalues)                 # (k,) or (k, q)
         else:
-            from ..kernels.chebyshev import ChebyshevFilter  # optional evaluator, lazily
             self.chebyshev = ChebyshevFilter(source, self.g, lmax=frame.lmax,
                                              **(chebyshev or {}))
 
     def apply(self, f) -> np.ndarray:
         """``g(L̃) f``: (n[, m]) → (n[, m], q) for the bank, (n[, m]) for one filter."""
         if self.method == "truncated":
-            return truncated.apply(self.source, self.g, f)
+            return apply_filter(self.source, self.g, f)
         return self.chebyshev(f)
 
     def adjoint(self, c) -> np.ndarray:
@@ -98,7 +98,6 @@ class Evaluator:
         if self.method == "truncated":
             b, G = self.source, np.square(self.weights).sum(axis=1)
             return lambda f: b.synthesize(G * b.project(f))
-        from ..kernels.chebyshev import ChebyshevFilter
         cheb = self.chebyshev
         coef, lmax = cheb.coefficients.reshape(cheb.order + 1, -1), cheb.lmax
 
