@@ -94,3 +94,16 @@ def test_validation():
         isospectralize(src, np.arange(1.0, 6), weights=-np.ones(5))
     with pytest.raises(ValueError, match="modes"):
         isospectralize(src, np.arange(1.0, 6), modes=(0, 2))
+
+
+def test_options_object_is_the_keywords():
+    # IsospectralOptions carries the same options: an identical run, iterate for iterate
+    from specgeo.inverse.isospectral import IsospectralOptions
+    src, tgt = disk(1.0, 4), star_drum(egg, 4)
+    a = isospectralize(src, tgt, k=6, modes=(2,), steps=5, optimizer="adam", lr=0.01)
+    opts = IsospectralOptions(modes=(2,), steps=5, optimizer="adam", lr=0.01)
+    b = isospectralize(src, tgt, k=6, options=opts)
+    assert np.array_equal(a.history["loss"], b.history["loss"])
+    assert np.array_equal(a.mesh.vertices, b.mesh.vertices)
+    with pytest.raises(TypeError, match="not both"):
+        isospectralize(src, tgt, k=6, steps=3, options=opts)

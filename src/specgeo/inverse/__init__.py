@@ -31,6 +31,7 @@ from .metric import MetricResult, metric_from_eigenpairs, metric_from_operator
 _TORCH = {
     "SpectralProblem": "spectra", "cluster_mean": "spectra",
     "isospectralize": "isospectral", "IsospectralResult": "isospectral",
+    "IsospectralOptions": "isospectral",
     "aligned_hausdorff": "isospectral", "planar_deformation_basis": "isospectral",
     "surface_deformation_basis": "isospectral",
     "localize": "localization", "LocalizationResult": "localization",

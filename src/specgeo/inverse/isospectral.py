@@ -200,13 +200,172 @@ def _progress(total: int, enabled: bool):
     return tqdm(total=total, file=sys.stderr, desc="isospectralize", leave=False)
 
 
+@dataclass(frozen=True)
+class IsospectralOptions:
+    """The options of :func:`isospectralize` (see its parameters; same names and defaults),
+    gathered to be built once and reused: ``isospectralize(mesh, mu, options=opts)``."""
+
+    boundary: str | None = None
+    mass: str = "fem"
+    weights: object = None
+    modes: object = None
+    steps: int = 60
+    optimizer: str = "lbfgs"
+    lr: float | None = None
+    smooth: float = 0.0
+    barrier: float = 1e-3
+    volume: float = 1e-2
+    rescale: bool = True
+    jitter: float = 1e-3
+    seed: int | None = 0
+    snapshot_every: int | None = None
+    method: str = "auto"
+    progress: bool = False
+    callback: object = None
+
+
+def _is_default(value, default) -> bool:
+    return value is default or (isinstance(value, (bool, int, float, str))
+                                and type(value) is type(default) and value == default)
+
+
+def _options(options: IsospectralOptions | None, keywords: dict) -> IsospectralOptions:
+    """The options object from ``options=`` or from the individual keywords (not both)."""
+    if options is None:
+        return IsospectralOptions(**keywords)
+    if not isinstance(options, IsospectralOptions):
+        raise TypeError(f"options must be an IsospectralOptions, got {type(options).__name__}")
+    defaults = IsospectralOptions()
+    given = [n for n, v in keywords.items() if not _is_default(v, getattr(defaults, n))]
+    if given:
+        raise TypeError(f"pass either options= or the keywords {given}, not both")
+    return options
+
+
+def _stages(mesh: Mesh, opts: IsospectralOptions) -> tuple[bool, str, list[int]]:
+    """``(planar, boundary, stages)``: the kind of mesh, its boundary condition and the
+    deformation-basis sizes of the continuation, validated."""
+    if opts.optimizer not in OPTIMIZERS:
+        raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {opts.optimizer!r}")
+    if not (isinstance(opts.steps, (int, np.integer)) and opts.steps >= 0):
+        raise ValueError(f"steps must be a non-negative integer, got {opts.steps!r}")
+    planar = is_planar(mesh)
+    has_boundary = len(mesh.boundary_edges) > 0
+    boundary = opts.boundary
+    if boundary is None:
+        boundary = "dirichlet" if planar else "neumann"
+    if boundary not in ("dirichlet", "neumann"):
+        raise ValueError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
+    if planar and not has_boundary:
+        raise ValueError("a planar mesh must have a boundary")
+    if boundary == "dirichlet" and not has_boundary:
+        raise ValueError("Dirichlet condition requested on a closed mesh")
+    modes = opts.modes
+    if modes is None:
+        modes = (2, 4, 8, 16) if planar else (10, 25, 50)
+    stages = [int(m) for m in np.atleast_1d(modes)]
+    if any(m < 0 for m in stages) or (0 in stages and len(stages) > 1):
+        raise ValueError(f"modes must be positive (ascending) or a single 0, got {modes}")
+    return planar, boundary, stages
+
+
+def _target(target, k, mass: str, boundary: str) -> np.ndarray:
+    """The first k target eigenvalues μ (from a Mesh: computed), validated."""
+    if isinstance(target, Mesh):
+        if k is None:
+            raise ValueError("k is required when the target is a mesh")
+        with threadpool_limits(1, user_api="blas"):
+            target = eigenbasis(cotan_laplacian(target, mass=mass, boundary=boundary),
+                                k).eigenvalues
+    mu = np.asarray(target, dtype=np.float64).ravel()
+    k = len(mu) if k is None else int(k)
+    if not (1 <= k <= len(mu)) or not np.isfinite(mu).all() or (np.diff(mu[:k]) < 0).any():
+        raise ValueError("target must be finite ascending eigenvalues with at least k entries")
+    mu = mu[:k]
+    if (mu < 0).any():
+        raise ValueError("target eigenvalues must be ≥ 0")
+    return mu
+
+
+def _misfit_weights(weights, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(w, use)``: the weights of the misfit, zero on the zero modes ``~use``."""
+    k = len(mu)
+    use = mu > 1e-9 * mu.max()  # zero modes carry no shape information
+    if use.sum() == 0:
+        raise ValueError("the target has no positive eigenvalue")
+    w = np.ones(k) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
+    if w.shape != (k,) or (w < 0).any() or not np.isfinite(w).all() or w[use].sum() <= 0:
+        raise ValueError(f"weights must be (k,) = ({k},) non-negative, not all zero")
+    return np.where(use, w, 0.0), use
+
+
+def _rescaled(mesh: Mesh, problem: SpectralProblem, mu, use) -> Mesh:
+    """The mesh scaled by the least-squares factor s with ``λ/s² ≈ μ``."""
+    with threadpool_limits(1, user_api="blas"):
+        lam0 = eigenbasis(problem.operator(mesh.vertices), len(mu)).eigenvalues
+    r = lam0[use] / mu[use]
+    s = float(np.sqrt(np.sum(r * r) / np.sum(r)))
+    return Mesh(mesh.vertices * s, mesh.faces)
+
+
+class _Recorder:
+    """The history, snapshots, callback and progress bar of one run."""
+
+    def __init__(self, mu, use, every: int, callback, bar):
+        self.mu, self.use, self.every, self.callback, self.bar = mu, use, every, callback, bar
+        self.hist = {"loss": [], "misfit": [], "max_rel_error": [], "eigenvalues": [],
+                     "stage": []}
+        self.snaps, self.snap_steps, self.latest = [], [], {}
+
+    def __call__(self, stage, loss, state):
+        misfit, lam, X = state
+        hist, mu, use = self.hist, self.mu, self.use
+        it = len(hist["loss"])
+        self.latest["X"] = X
+        hist["loss"].append(loss), hist["misfit"].append(misfit), hist["eigenvalues"].append(lam)
+        hist["max_rel_error"].append(float((np.abs(lam - mu)[use] / mu[use]).max()))
+        hist["stage"].append(stage)
+        if it % self.every == 0:
+            self.snaps.append(X), self.snap_steps.append(it)
+        if self.callback is not None:
+            self.callback(it, loss, lam)
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(misfit=f"{misfit:.2e}",
+                                 max_err=f"{hist['max_rel_error'][-1]:.2%}")
+
+    def finish(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        if self.snap_steps[-1] != len(self.hist["loss"]) - 1:
+            self.snaps.append(self.latest["X"]), self.snap_steps.append(len(self.hist["loss"]) - 1)
+
+
+def _objective(problem: SpectralProblem, model: _Model, mu, w, k: int, method: str):
+    """``(c, r) ↦ (loss, gradient, (misfit, λ, X))`` for coefficients of r basis columns."""
+    mu_t, w_t = torch.from_numpy(mu), torch.from_numpy(w / w.sum())
+    d = model.X0.shape[1]
+
+    def value_and_grad(c: np.ndarray, r: int):
+        C = torch.from_numpy(c.reshape(r, d)).requires_grad_(True)
+        X = model.positions(C)
+        lam = problem.eigenvalues(X, k, method=method)
+        misfit = (w_t * ((lam - mu_t) / torch.where(mu_t > 0, mu_t, 1.0)) ** 2).sum()
+        loss = misfit + model.regularizer(X)
+        loss.backward()
+        return float(loss.detach()), C.grad.numpy().ravel().copy(), \
+            (float(misfit.detach()), lam.detach().numpy().copy(), X.detach().numpy().copy())
+    return value_and_grad
+
+
 def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | None = None,
                    mass: str = "fem", weights=None, modes=None, steps: int = 60,
                    optimizer: str = "lbfgs", lr: float | None = None, smooth: float = 0.0,
                    barrier: float = 1e-3, volume: float = 1e-2, rescale: bool = True,
                    jitter: float = 1e-3, seed: int | None = 0,
                    snapshot_every: int | None = None, method: str = "auto",
-                   progress: bool = False, callback=None) -> IsospectralResult:
+                   progress: bool = False, callback=None,
+                   options: IsospectralOptions | None = None) -> IsospectralResult:
     """Deform ``mesh`` so that its first eigenvalues match ``target`` (module docstring).
 
     Parameters
@@ -236,115 +395,51 @@ def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | 
     method : eigenvalue route of :meth:`SpectralProblem.eigenvalues`.
     progress : show a tqdm progress bar on stderr (if tqdm is installed).
     callback : called as ``callback(iteration, loss, eigenvalues)`` at every iterate.
+    options : all of the above as one :class:`IsospectralOptions` (then leave the
+        individual keywords at their defaults).
     """
-    if optimizer not in OPTIMIZERS:
-        raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
-    if not (isinstance(steps, (int, np.integer)) and steps >= 0):
-        raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
-    planar = is_planar(mesh)
-    has_boundary = len(mesh.boundary_edges) > 0
-    if boundary is None:
-        boundary = "dirichlet" if planar else "neumann"
-    if boundary not in ("dirichlet", "neumann"):
-        raise ValueError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
-    if planar and not has_boundary:
-        raise ValueError("a planar mesh must have a boundary")
-    dirichlet = boundary == "dirichlet"
-    if dirichlet and not has_boundary:
-        raise ValueError("Dirichlet condition requested on a closed mesh")
-    if modes is None:
-        modes = (2, 4, 8, 16) if planar else (10, 25, 50)
-    stages = [int(m) for m in np.atleast_1d(modes)]
-    if any(m < 0 for m in stages) or (0 in stages and len(stages) > 1):
-        raise ValueError(f"modes must be positive (ascending) or a single 0, got {modes}")
-    if isinstance(target, Mesh):
-        if k is None:
-            raise ValueError("k is required when the target is a mesh")
-        with threadpool_limits(1, user_api="blas"):
-            target = eigenbasis(cotan_laplacian(target, mass=mass, boundary=boundary),
-                                k).eigenvalues
-    mu = np.asarray(target, dtype=np.float64).ravel()
-    k = len(mu) if k is None else int(k)
-    if not (1 <= k <= len(mu)) or not np.isfinite(mu).all() or (np.diff(mu[:k]) < 0).any():
-        raise ValueError("target must be finite ascending eigenvalues with at least k entries")
-    mu = mu[:k]
-    if (mu < 0).any():
-        raise ValueError("target eigenvalues must be ≥ 0")
-    use = mu > 1e-9 * mu.max()  # zero modes carry no shape information
-    if use.sum() == 0:
-        raise ValueError("the target has no positive eigenvalue")
-    w = np.ones(k) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
-    if w.shape != (k,) or (w < 0).any() or not np.isfinite(w).all() or w[use].sum() <= 0:
-        raise ValueError(f"weights must be (k,) = ({k},) non-negative, not all zero")
-    w = np.where(use, w, 0.0)
-    problem = (SpectralProblem.dirichlet(mesh, mass) if dirichlet else
-               SpectralProblem(mesh, mass=mass))
-    if rescale:
-        with threadpool_limits(1, user_api="blas"):
-            lam0 = eigenbasis(problem.operator(mesh.vertices), k).eigenvalues
-        r = lam0[use] / mu[use]
-        s = float(np.sqrt(np.sum(r * r) / np.sum(r)))  # λ/s² ≈ μ in least squares
-        mesh = Mesh(mesh.vertices * s, mesh.faces)
+    opts = _options(options, dict(
+        boundary=boundary, mass=mass, weights=weights, modes=modes, steps=steps,
+        optimizer=optimizer, lr=lr, smooth=smooth, barrier=barrier, volume=volume,
+        rescale=rescale, jitter=jitter, seed=seed, snapshot_every=snapshot_every,
+        method=method, progress=progress, callback=callback))
+    planar, boundary, stages = _stages(mesh, opts)
+    mu = _target(target, k, opts.mass, boundary)
+    k = len(mu)
+    w, use = _misfit_weights(opts.weights, mu)
+    problem = (SpectralProblem.dirichlet(mesh, opts.mass) if boundary == "dirichlet" else
+               SpectralProblem(mesh, mass=opts.mass))
+    if opts.rescale:
+        mesh = _rescaled(mesh, problem, mu, use)
     top = None if stages == [0] else stages[-1]
     G = planar_deformation_basis(mesh, top) if planar else surface_deformation_basis(mesh, top)
-    model = _Model(mesh, planar, G, smooth, barrier, volume)
+    model = _Model(mesh, planar, G, opts.smooth, opts.barrier, opts.volume)
     loops = len(mesh.boundary_loops)
     width = [G.shape[1]] if top is None else [loops * (2 * m + 1) if planar else m
                                               for m in stages]
-    if lr is None:
-        lr = 2e-3 * float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
-    if not (np.isfinite(jitter) and jitter >= 0):
-        raise ValueError(f"jitter must be ≥ 0, got {jitter}")
-    mu_t, w_t = torch.from_numpy(mu), torch.from_numpy(w / w.sum())
-    every = snapshot_every or max(1, steps // 8)
-    hist = {"loss": [], "misfit": [], "max_rel_error": [], "eigenvalues": [], "stage": []}
-    snaps, snap_steps, latest = [], [], {}
-    d = model.X0.shape[1]
-
-    def value_and_grad(c: np.ndarray, r: int):
-        C = torch.from_numpy(c.reshape(r, d)).requires_grad_(True)
-        X = model.positions(C)
-        lam = problem.eigenvalues(X, k, method=method)
-        misfit = (w_t * ((lam - mu_t) / torch.where(mu_t > 0, mu_t, 1.0)) ** 2).sum()
-        loss = misfit + model.regularizer(X)
-        loss.backward()
-        return float(loss.detach()), C.grad.numpy().ravel().copy(), \
-            (float(misfit.detach()), lam.detach().numpy().copy(), X.detach().numpy().copy())
-
-    bar = _progress(steps * len(width), progress)
-
-    def record(stage, loss, state):
-        misfit, lam, X = state
-        it = len(hist["loss"])
-        latest["X"] = X
-        hist["loss"].append(loss), hist["misfit"].append(misfit), hist["eigenvalues"].append(lam)
-        hist["max_rel_error"].append(float((np.abs(lam - mu)[use] / mu[use]).max()))
-        hist["stage"].append(stage)
-        if it % every == 0:
-            snaps.append(X), snap_steps.append(it)
-        if callback is not None:
-            callback(it, loss, lam)
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(misfit=f"{misfit:.2e}", max_err=f"{hist['max_rel_error'][-1]:.2%}")
-
-    t0 = time.perf_counter()
     diam = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
-    c = jitter * diam * np.random.default_rng(seed).standard_normal((width[0], d))
+    lr = 2e-3 * diam if opts.lr is None else opts.lr
+    if not (np.isfinite(opts.jitter) and opts.jitter >= 0):
+        raise ValueError(f"jitter must be ≥ 0, got {opts.jitter}")
+    steps = opts.steps
+    value_and_grad = _objective(problem, model, mu, w, k, opts.method)
+    rec = _Recorder(mu, use, opts.snapshot_every or max(1, steps // 8), opts.callback,
+                    _progress(steps * len(width), opts.progress))
+    t0 = time.perf_counter()
+    d = model.X0.shape[1]
+    c = opts.jitter * diam * np.random.default_rng(opts.seed).standard_normal((width[0], d))
     for stage, r in enumerate(width):
         c = np.vstack([c, np.zeros((r - len(c), d))]).ravel()
-        c = minimize(lambda z: value_and_grad(z, r), c, steps, optimizer, lr,
-                      lambda it, loss, state: record(stage, loss, state)
-                      if it > 0 or stage == 0 else None).reshape(r, d)
-    if bar is not None:
-        bar.close()
-    if snap_steps[-1] != len(hist["loss"]) - 1:
-        snaps.append(latest["X"]), snap_steps.append(len(hist["loss"]) - 1)
-    final = snaps[-1]
+        c = minimize(lambda z: value_and_grad(z, r), c, steps, opts.optimizer, lr,
+                     lambda it, loss, state: rec(stage, loss, state)
+                     if it > 0 or stage == 0 else None).reshape(r, d)
+    rec.finish()
+    final = rec.snaps[-1]
     verts = final if final.shape[1] == 3 else np.column_stack([final, np.zeros(len(final))])
+    hist = rec.hist
     return IsospectralResult(Mesh(verts, mesh.faces), hist["eigenvalues"][-1], mu,
                              hist["eigenvalues"][0], {key: np.array(v) for key, v in hist.items()},
-                             snaps, snap_steps, time.perf_counter() - t0)
+                             rec.snaps, rec.snap_steps, time.perf_counter() - t0)
 
 
 def aligned_hausdorff(a, b, n_angles: int = 360) -> tuple[float, np.ndarray]:
