@@ -44,6 +44,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..distances.exact import exact_geodesic
+from ..distances.heat_geodesic import HeatGeodesicSolver
 from ..io_safety import atomic_path, atomic_write
 from ..mesh import read_mesh
 from ..operators import cotan_laplacian
@@ -109,8 +111,6 @@ class _GeodesicRows:
     """Single-source geodesic rows on one mesh, computed on demand and kept."""
 
     def __init__(self, mesh, method: str):
-        from ..distances import HeatGeodesicSolver, exact_geodesic
-
         self.mesh, self.rows = mesh, {}
         if method == "heat":
             solver = HeatGeodesicSolver(mesh)
@@ -193,35 +193,15 @@ def _plot(path: Path, x, curves: dict, per_pair: dict, ylabel: str, xlabel: str,
         fig.savefig(tmp)
 
 
-def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, samples=500,
-              progress=None, *, geodesic: str = "heat", seed: int = 0,
-              n_descriptors: int = 100, cache=None) -> dict:
-    """Run the [Study] study on the meshes of ``folder`` and write its tables and plots to
-    ``out`` (module docstring).
-
-    Parameters
-    ----------
-    gt : ``"identity"`` (equal vertex counts, vertex i ↔ vertex i) or a folder of map files
-        ``<source>__<target>.txt``.
-    descriptors : a subset of ``("hks", "wks")``.
-    n_eig : the largest Ñ (default 1000) or an explicit increasing sequence of Ñ ≥ 3; capped
-        at what the bases can hold (n − 2 eigenpairs of the smallest mesh).
-    samples : evaluated source vertices per shape (None: all).
-    progress : ``callable(done, total, message)`` called after each pair.
-    geodesic : ``"heat"`` or ``"exact"`` geodesics for the errors.
-    cache : eigenbasis cache folder (:func:`specgeo.spectrum.eigenbasis`).
-
-    Returns a dict with ``n_eig`` (the grid), ``names``, ``summary`` ({descriptor: {"hit_rate":
-    mean per Ñ, "cmc": …}}), ``pairs`` (per-pair rows), ``eigenfunction_errors``,
-    ``seconds`` per stage and ``files`` (paths written).
-    """
-    t_start = time.perf_counter()
+def _check_request(descriptors, samples, n_eig):
+    """The validated descriptors and the explicit Ñ sequence (None for a single maximum)."""
     descriptors = tuple(descriptors)
     if not descriptors or any(d not in DESCRIPTORS for d in descriptors):
         raise ValueError(f"descriptors must be a non-empty subset of {DESCRIPTORS}, got "
                          f"{descriptors}")
     if samples is not None and (int(samples) != samples or samples < 1):
         raise ValueError(f"samples must be a positive integer or None, got {samples}")
+    request = None
     if n_eig is not None and np.ndim(n_eig) == 0:
         eigen_counts(n_eig)                                         # validates n_eig
     elif n_eig is not None:
@@ -229,23 +209,24 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
         if request.dtype.kind not in "iu" or request.ndim != 1 or len(request) == 0 or \
                 request.min() < 3 or not (np.diff(request) > 0).all():
             raise ValueError("n_eig must be an integer ≥ 3 or an increasing sequence of them")
-    names, meshes = load_collection(folder)
-    truths = _truths(gt, names, meshes)
-    cap = min(m.n_vertices for m in meshes) - 2
-    if n_eig is None or np.ndim(n_eig) == 0:
-        grid = eigen_counts(min(1000 if n_eig is None else int(n_eig), cap))
-    else:
-        grid = request[request <= cap]
-        if len(grid) == 0:
-            raise ValueError(f"every requested Ñ exceeds what the bases hold ({cap})")
-    k = int(grid[-1])
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    return descriptors, request
 
-    t0 = time.perf_counter()
-    bases = [eigenbasis(cotan_laplacian(m), k, cache=cache) for m in meshes]
-    t_bases = time.perf_counter() - t0
-    sample_sets = _sample_sets(meshes, samples, seed)
+
+def _eigen_grid(n_eig, request, cap: int) -> np.ndarray:
+    """The Ñ grid, capped at what the bases hold."""
+    if request is None:
+        return eigen_counts(min(1000 if n_eig is None else int(n_eig), cap))
+    grid = request[request <= cap]
+    if len(grid) == 0:
+        raise ValueError(f"every requested Ñ exceeds what the bases hold ({cap})")
+    return grid
+
+
+def _score_pairs(names, meshes, bases, truths, descriptors, grid, sample_sets, geodesic,
+                 n_descriptors, progress) -> dict:
+    """Hit rates and CMC for every ordered pair, descriptor and Ñ, and the eigenfunction
+    errors: ``scores``, ``per_pair``, ``ef_rows``, ``ef`` and the geodesic/matching times."""
+    k = int(grid[-1])
     rows = {}
     per_pair, ef_rows, ef = [], [], []
     scores = {(d, i, j): ([], []) for d in descriptors for (i, j) in truths}
@@ -271,7 +252,13 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
         ef_rows += [(names[i], names[j], q + 1, float(e)) for q, e in enumerate(errs)]
         if progress is not None:
             progress(done, len(truths), f"{names[i]} → {names[j]}")
+    return dict(scores=scores, per_pair=per_pair, ef_rows=ef_rows, ef=np.array(ef),
+                geodesics=t_geo, matching=t_match)
 
+
+def _summarize(scores, truths, descriptors, grid):
+    """Per descriptor the mean and spread over the pairs of the hit rate and CMC per Ñ:
+    ``(summary, summary_rows, pairs_of)`` with ``pairs_of(d, 0 | 1)`` the per-pair curves."""
     pairs_of = lambda d, q: [scores[d, i, j][q] for (i, j) in sorted(truths)]  # noqa: E731
     summary, summary_rows = {}, []
     for d in descriptors:
@@ -281,19 +268,24 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
         summary_rows += [(d, int(n), hr[:, q].mean(), hr[:, q].std(), hr[:, q].min(),
                           hr[:, q].max(), cm[:, q].mean(), cm[:, q].std(), cm[:, q].min(),
                           cm[:, q].max()) for q, n in enumerate(grid)]
-    ef = np.array(ef)                                                    # (pairs, 25)
+    return summary, summary_rows, pairs_of
 
+
+def _write_report(out: Path, grid, descriptors, summary, summary_rows, pairs_of, computed,
+                  subtitle: str, n_pairs: int) -> dict:
+    """The CSV tables and the three plots; returns their paths (and study.json's)."""
     files = {name: out / name for name in ("per_pair.csv", "summary.csv",
                                            "eigenfunction_errors.csv", "study.json",
                                            "hit_rate.png", "cmc.png",
                                            "eigenfunction_errors.png")}
+    ef = computed["ef"]                                                  # (pairs, 25)
     _write_csv(files["per_pair.csv"], ("descriptor", "source", "target", "n_eig", "hit_rate",
-                                       "cmc"), per_pair)
+                                       "cmc"), computed["per_pair"])
     _write_csv(files["summary.csv"], ("descriptor", "n_eig", "hit_rate_mean", "hit_rate_std",
                                       "hit_rate_min", "hit_rate_max", "cmc_mean", "cmc_std",
                                       "cmc_min", "cmc_max"), summary_rows)
-    _write_csv(files["eigenfunction_errors.csv"], ("source", "target", "i", "error"), ef_rows)
-    subtitle = f"{len(meshes)} shapes, {len(truths)} ordered pairs, {len(sample_sets[0])} samples"
+    _write_csv(files["eigenfunction_errors.csv"], ("source", "target", "i", "error"),
+               computed["ef_rows"])
     _plot(files["hit_rate.png"], grid, {d.upper(): summary[d]["hit_rate"] for d in descriptors},
           {d.upper(): pairs_of(d, 0) for d in descriptors}, "hit rate (geodesic error ≤ 0.25)",
           "number of eigenfunctions Ñ", f"Hit rate vs Ñ — {subtitle}")
@@ -303,15 +295,59 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
     _plot(files["eigenfunction_errors.png"], np.arange(1, ef.shape[1] + 1),
           {"e(φ_i, φ̃_i)": ef.mean(axis=0)}, {"e(φ_i, φ̃_i)": list(ef)},
           "eigenfunction error (eq. 29)", "eigenfunction index i",
-          f"Eigenfunction errors — {len(truths)} ordered pairs", logx=False)
+          f"Eigenfunction errors — {n_pairs} ordered pairs", logx=False)
+    return files
+
+
+def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, samples=500,
+              progress=None, *, geodesic: str = "heat", seed: int = 0,
+              n_descriptors: int = 100, cache=None) -> dict:
+    """Run the [Study] study on the meshes of ``folder`` and write its tables and plots to
+    ``out`` (module docstring).
+
+    Parameters
+    ----------
+    gt : ``"identity"`` (equal vertex counts, vertex i ↔ vertex i) or a folder of map files
+        ``<source>__<target>.txt``.
+    descriptors : a subset of ``("hks", "wks")``.
+    n_eig : the largest Ñ (default 1000) or an explicit increasing sequence of Ñ ≥ 3; capped
+        at what the bases can hold (n − 2 eigenpairs of the smallest mesh).
+    samples : evaluated source vertices per shape (None: all).
+    progress : ``callable(done, total, message)`` called after each pair.
+    geodesic : ``"heat"`` or ``"exact"`` geodesics for the errors.
+    cache : eigenbasis cache folder (:func:`specgeo.spectrum.eigenbasis`).
+
+    Returns a dict with ``n_eig`` (the grid), ``names``, ``summary`` ({descriptor: {"hit_rate":
+    mean per Ñ, "cmc": …}}), ``pairs`` (per-pair rows), ``eigenfunction_errors``,
+    ``seconds`` per stage and ``files`` (paths written).
+    """
+    t_start = time.perf_counter()
+    descriptors, request = _check_request(descriptors, samples, n_eig)
+    names, meshes = load_collection(folder)
+    truths = _truths(gt, names, meshes)
+    grid = _eigen_grid(n_eig, request, min(m.n_vertices for m in meshes) - 2)
+    k = int(grid[-1])
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    t0 = time.perf_counter()
+    bases = [eigenbasis(cotan_laplacian(m), k, cache=cache) for m in meshes]
+    t_bases = time.perf_counter() - t0
+    sample_sets = _sample_sets(meshes, samples, seed)
+    computed = _score_pairs(names, meshes, bases, truths, descriptors, grid, sample_sets,
+                            geodesic, n_descriptors, progress)
+    summary, summary_rows, pairs_of = _summarize(computed["scores"], truths, descriptors, grid)
+    subtitle = f"{len(meshes)} shapes, {len(truths)} ordered pairs, {len(sample_sets[0])} samples"
+    files = _write_report(out, grid, descriptors, summary, summary_rows, pairs_of, computed,
+                          subtitle, len(truths))
     result = {
         "names": names, "n_eig": grid.tolist(), "descriptors": list(descriptors),
         "samples": len(sample_sets[0]), "geodesic": geodesic, "summary": summary,
         "pairs": [dict(zip(("descriptor", "source", "target", "n_eig", "hit_rate", "cmc"), r))
-                  for r in per_pair],
-        "eigenfunction_errors": ef.tolist(),
-        "seconds": {"bases": t_bases, "geodesics": t_geo, "matching": t_match,
-                    "total": time.perf_counter() - t_start},
+                  for r in computed["per_pair"]],
+        "eigenfunction_errors": computed["ef"].tolist(),
+        "seconds": {"bases": t_bases, "geodesics": computed["geodesics"],
+                    "matching": computed["matching"], "total": time.perf_counter() - t_start},
         "files": {k_: str(v) for k_, v in files.items()},
     }
     with atomic_write(files["study.json"], "w") as fh:
