@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..mesh.core import Mesh
+from ..operators import cotan_laplacian
+from ..spectrum import eigenbasis
 
 BOUNDARIES = ("dirichlet", "neumann", "closed")
 
@@ -147,9 +149,6 @@ def hear(mesh: Mesh, k: int = 200, boundary: str | None = None,
     HeardInvariants
         from :func:`heat_trace_invariants`.
     """
-    from ..operators import cotan_laplacian
-    from ..spectrum import eigenbasis
-
     closed = len(mesh.boundary_edges) == 0
     if boundary is None:
         boundary = "dirichlet"

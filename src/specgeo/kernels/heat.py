@@ -44,6 +44,7 @@ from ..spectrum.basis import Basis
 from . import truncated
 from .chebyshev import chebyshev_apply, lambda_max
 from .krylov import krylov_heat
+from .rational import rational_heat
 from .stepping import backward_euler, taylor
 
 OPERATOR_METHODS = ("pade", "chebyshev", "krylov", "euler", "taylor")
@@ -109,7 +110,6 @@ def _diffuse(source, f, t, method: str, opts: dict) -> np.ndarray:
 
 def _diffuse_operator(source, f, t, method: str, opts: dict) -> np.ndarray:
     if method == "pade":
-        from .rational import rational_heat  # lazily: written alongside this module
         op = source.op if isinstance(source, FreeOperator) else source
         return rational_heat(op, f, t, **opts)
     if method == "chebyshev":

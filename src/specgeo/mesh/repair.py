@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
 from ..errors import MeshError
 from .core import Mesh
@@ -67,8 +68,6 @@ def _merge_map(v: np.ndarray, tol: float) -> np.ndarray:
     if tol == 0:
         _, first, inv = np.unique(v + 0.0, axis=0, return_index=True, return_inverse=True)
         return first[inv.ravel()].astype(np.int64)
-    from scipy.spatial import cKDTree
-
     pairs = cKDTree(v).query_pairs(tol, output_type="ndarray")
     g = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
     _, lab = connected_components(g, directed=False)

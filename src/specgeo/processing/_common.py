@@ -6,6 +6,7 @@ import numpy as np
 
 from ..mesh.core import Mesh
 from ..operators.cotangent import cotan_laplacian
+from ..sources import constrained_vertices
 from ..spectrum import Basis, eigenbasis
 
 
@@ -29,8 +30,6 @@ def like(shape, vertices: np.ndarray, source=None):
     function of the basis vanishes there -- keep the coordinates of ``shape`` instead of
     the meaningless filtered value (0, or a multiple of the input)."""
     if source is not None:
-        from ..sources import constrained_vertices
-
         fixed = constrained_vertices(source, dirichlet=True)
         if fixed.any():
             vertices = np.array(vertices, dtype=np.float64)

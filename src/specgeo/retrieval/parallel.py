@@ -38,7 +38,7 @@ from collections.abc import Callable, Iterable, Iterator
 
 from threadpoolctl import threadpool_limits
 
-from ..errors import MissingDependencyError, SpecgeoWarning
+from ..errors import InputError, MissingDependencyError, SpecgeoWarning
 
 
 def require_distributed() -> None:
@@ -81,8 +81,6 @@ def tls_security(ca_file=None, cert=None, key=None, config=None):
     require_distributed()
     import yaml
     from distributed.security import Security
-
-    from ..errors import InputError
 
     if config is not None:
         try:
@@ -174,8 +172,6 @@ def _open_client(workers, scheduler, security, dashboard):
         return client, cluster
     if str(scheduler).startswith("tls://") and security is None:
         from distributed.security import Security
-
-        from ..errors import InputError
 
         security = Security()                     # distributed.comm.tls of the Dask config
         if not (security.tls_ca_file and security.tls_client_cert):

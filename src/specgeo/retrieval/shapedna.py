@@ -18,6 +18,8 @@ import numpy as np
 from scipy.spatial.distance import cdist
 
 from ..mesh.core import Mesh, TetMesh
+from ..operators import cotan_laplacian, tet_laplacian
+from ..spectrum import eigenbasis
 
 #: the metrics :func:`distance` accepts (scipy.spatial.distance names)
 METRICS = ("euclidean", "cityblock", "canberra", "chebyshev", "cosine", "correlation",
@@ -96,9 +98,6 @@ def compute(shape, k: int = 50, *, normalize: str | None = "area", reweight: boo
     ``k`` eigenvalues beyond the zero modes when ``skip_zero``).
     """
     if basis is None:
-        from ..operators import cotan_laplacian, tet_laplacian
-        from ..spectrum import eigenbasis
-
         op = (tet_laplacian(shape, mass=mass) if isinstance(shape, TetMesh)
               else cotan_laplacian(shape, mass=mass))
         basis = eigenbasis(op, k + shape_components(shape) if skip_zero else k)

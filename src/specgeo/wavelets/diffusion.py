@@ -34,6 +34,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..mesh.core import Mesh
+from ..operators import cotan_laplacian
 
 KINDS = ("heat", "random_walk")
 #: at most this many levels (T^{2^40}) when ``levels`` is not given
@@ -61,8 +62,6 @@ def diffusion_operator(mesh: Mesh, kind: str = "heat", t: float | None = None):
     ValueError
         For an unknown kind or a non-positive t.
     """
-    from ..operators import cotan_laplacian
-
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
     if kind == "random_walk":
