@@ -115,6 +115,18 @@ def test_save_load_roundtrip(tmp_path, op):
         Basis.load(tmp_path / "other.npz")
 
 
+def test_to_arrays_from_arrays_roundtrip(op):
+    # the plain-array form shared by Basis.save and the retrieval shape files: exact, and
+    # without mass_shape (shape files) the square mass of the eigenvectors' rows
+    b = eigenbasis(op, 6)
+    arrays = b.to_arrays()
+    assert sorted(arrays) == ["eigenvalues", "eigenvectors", "mass_data", "mass_indices",
+                              "mass_indptr"]
+    c = Basis.from_arrays(arrays, {"n_zero": 1})
+    assert np.array_equal(c.eigenvectors, b.eigenvectors) and c.info == {"n_zero": 1}
+    assert c.mass.shape == (op.n, op.n) and abs(c.mass - b.mass).max() == 0
+
+
 def test_project_synthesize_truncate(op):
     b = eigenbasis(op, 20)
     f = b.eigenvectors @ np.arange(20.0)
