@@ -1,18 +1,20 @@
 """The retrieval methods of an index — ``shapedna``, ``gps``, ``bow``, ``bofg`` (see
 :mod:`specgeo.retrieval.collection`) — each with ``fit`` (vectors and state of a collection),
-``transform`` (vectors of new shapes with a fitted state) and ``distances``."""
+``transform`` (vectors of new shapes with a fitted state) and ``distances``.
+
+:mod:`specgeo.descriptors` (also behind :mod:`.gps_histograms`) is imported where it is
+used: it imports scikit-learn, about 2.5 s, which neither an index's Dask workers
+(:func:`~specgeo.retrieval.records.compute_record`) nor the ShapeDNA method need."""
 
 from __future__ import annotations
 
 import numpy as np
 from scipy.spatial.distance import cdist
 
-from ..descriptors import hks, si_hks
 from ..filters import heat
 from ..kernels.truncated import kernel_rows
 from .bag_of_words import BinaryCodes, TfIdf, Vocabulary, hamming
 from .feature_graphs import N_EIG, feature_graph_spectra, hks_extrema
-from .gps_histograms import d2_histograms, distance
 from .shapedna import shapedna
 
 #: default parameters of each method (override with ``params=``)
@@ -59,17 +61,20 @@ class _GPS:
 
     @staticmethod
     def transform(records, p, state):
+        from .gps_histograms import d2_histograms
         return np.array([d2_histograms(r.basis, state["d"], p["n_samples"], p["shells"],
                                        p["bins"], p["r_max"]).ravel() for r in records])
 
     @staticmethod
     def distances(A, B, p):
         if p["metric"] == "chi2":
+            from .gps_histograms import distance
             return np.array([[distance(a, b, "chi2") for b in B] for a in A])
         return cdist(A, B, {"l1": "cityblock", "l2": "euclidean"}[p["metric"]])
 
 
 def _point_descriptors(rec, p, state):
+    from ..descriptors import hks, si_hks
     if p["descriptor"] == "si_hks":
         return si_hks(rec.basis)
     if p["descriptor"] == "hks":
@@ -160,6 +165,7 @@ def _vocab_from_state(state):
 class _BoFG:
     @staticmethod
     def _features(rec, p, state):
+        from ..descriptors import hks
         t = p["feature_time"] / _lambda2(rec)
         F = hks_extrema(rec.mesh.adjacency, hks(rec.basis, times=[t])[:, 0], p["rings"],
                         p["max_features"])
