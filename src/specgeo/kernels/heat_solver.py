@@ -100,7 +100,9 @@ class HeatSolver:
     steps : int
         The number s of implicit steps of size t/s (default 1, as in Crane et al.'s heat
         method; see the module docstring for the error).
-    mass : ``"operator"`` (the operator's B, default) or ``"lumped"`` (``diag(B·1)``).
+    mass : ``"operator"`` (the operator's B, default) or ``"lumped"`` (``diag(B_ff·1)``,
+        the row sums of B restricted to the free vertices: for an operator without
+        constrained vertices, the vertex areas).
 
     Raises
     ------
