@@ -61,7 +61,7 @@ def test_zoomout_and_icp_recover_the_map_from_a_rough_start(pair):
     C = truth.to_functional(by.truncate(6), bx.truncate(6))
     noisy = FunctionalMap(C.C + 0.15 * np.random.default_rng(1).standard_normal(C.C.shape))
     assert np.mean(noisy.to_pointmap(bx, by).indices == truth.indices) < 0.9
-    _, T = zoomout(noisy, bx, by, k_final=40)
+    _, T = zoomout(noisy, bx, by, k=40)
     assert np.mean(T.indices == truth.indices) > 0.99
     _, T = icp(FunctionalMap(C.C[:6, :6] + 0.05), bx, by)
     assert np.mean(T.indices == truth.indices) > 0.5
@@ -73,8 +73,8 @@ def test_descriptor_fmap_then_zoomout_finds_the_isometry(pair):
     dx = truncated.diagonal(bx, heat(ts), start=1)
     dy = truncated.diagonal(by, heat(ts), start=1)
     for wc in (0.0, 0.1):
-        C = fit_functional_map(bx, by, dx, dy, k_source=12, commutativity_weight=wc)
-        _, T = zoomout(C, bx, by, k_final=50)
+        C = fit_functional_map(bx, by, dx, dy, k=12, commutativity_weight=wc)
+        _, T = zoomout(C, bx, by, k=50)
         assert np.mean(T.indices == truth.indices) > 0.98, wc
 
 
@@ -89,7 +89,7 @@ def test_commutativity_solution_equals_the_dense_normal_equations(monkeypatch):
     d = truncated.diagonal(b, heat(np.geomspace(0.05, 1, 8)), start=1)
     d2 = d * (1 + 0.05 * np.random.default_rng(0).random(d.shape))
     k, wd, wl, wc = 8, 1.0, 0.1, 0.5
-    kw = dict(k_source=k, descriptor_weight=wd, laplacian_weight=wl, commutativity_weight=wc,
+    kw = dict(k=k, descriptor_weight=wd, laplacian_weight=wl, commutativity_weight=wc,
               n_commutativity=None, tol=1e-12)
     dense = fit_functional_map(b, b, d, d2, **kw).C
     monkeypatch.setattr(fmap_module, "DENSE_LIMIT", 0)           # force the CG path
@@ -147,4 +147,4 @@ def test_maps_between_shapes_of_different_areas(pair):
     assert C.to_pointmap(bx, bz) == ident
     noisy = FunctionalMap(C.C[:6, :6] + 0.05 * np.random.default_rng(3).standard_normal((6, 6)))
     assert np.mean(icp(noisy, bx, bz)[1].indices == ident.indices) > 0.9
-    assert np.mean(zoomout(noisy, bx, bz, k_final=40)[1].indices == ident.indices) > 0.99
+    assert np.mean(zoomout(noisy, bx, bz, k=40)[1].indices == ident.indices) > 0.99

@@ -70,7 +70,7 @@ def test_orientation_term_separates_a_shape_from_its_mirror():
     ident = PointMap.identity(X.n_vertices)
     hits = {}
     for mode in ("preserving", "reversing"):
-        C = fit_functional_map(by, bx, dy, dx, k_source=15, commutativity_weight=1.0,
+        C = fit_functional_map(by, bx, dy, dx, k=15, commutativity_weight=1.0,
                                orientation_weight=1.0, source_mesh=Y, target_mesh=X,
                                orientation=mode)
         hits[mode] = np.mean(C.to_pointmap(by, bx).indices == ident.indices)

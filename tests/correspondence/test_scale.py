@@ -70,8 +70,8 @@ def test_functional_map_carries_the_area_factor(pair):
     b10 = sg.eigenbasis(sg.cotan_laplacian(scaled(X, 10.0)), 20)
     from specgeo.descriptors import wks
     d = wks(b1, n_energies=30)
-    C1 = fit_functional_map(b1, b1, d, d, k_source=10, commutativity_weight=1.0).C
-    C10 = fit_functional_map(b1, b10, d, d, k_source=10, commutativity_weight=1.0).C
+    C1 = fit_functional_map(b1, b1, d, d, k=10, commutativity_weight=1.0).C
+    C10 = fit_functional_map(b1, b10, d, d, k=10, commutativity_weight=1.0).C
     # the eigenvectors of the copy may differ in sign: compare magnitudes
     assert np.allclose(np.abs(C10), 10 * np.abs(C1), rtol=1e-5, atol=1e-6)
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.sparse.linalg import LinearOperator, cg
 
+from .._deprecation import deprecated_signature
 from ..errors import ConvergenceError
 
 from ..spectrum.basis import Basis
@@ -76,17 +77,18 @@ class FunctionalMapEnergy:
     unit-area bases (e.g. to compare refined maps by the objective they should minimize).
     Arguments as for :func:`fit_functional_map`."""
 
+    @deprecated_signature(renamed={"k_source": "k"}, keyword_only=("k_target",))
     def __init__(self, source: Basis, target: Basis, source_descriptors, target_descriptors,
-                 k_source: int = 30, k_target: int | None = None, *,
+                 k: int = 30, *, k_target: int | None = None,
                  descriptor_weight: float = 1.0, laplacian_weight: float = 1e-2,
                  commutativity_weight: float = 1e-1, n_commutativity: int | None = 32,
                  orientation_weight: float = 0.0, source_mesh=None, target_mesh=None,
                  orientation: str = "preserving", tol: float = 1e-9):
         from .scale import unit_area
 
-        k_target = k_source if k_target is None else k_target
-        if not (1 <= k_source <= source.k and 1 <= k_target <= target.k):
-            raise ValueError(f"k_source={k_source}, k_target={k_target} exceed the bases "
+        k_target = k if k_target is None else k_target
+        if not (1 <= k <= source.k and 1 <= k_target <= target.k):
+            raise ValueError(f"k={k}, k_target={k_target} exceed the bases "
                              f"({source.k}, {target.k} eigenpairs)")
         if min(descriptor_weight, laplacian_weight, commutativity_weight,
                orientation_weight) < 0:
@@ -99,19 +101,19 @@ class FunctionalMapEnergy:
         #: √(A_target / A_source): C between the given bases = area_ratio · C between unit ones
         self.area_ratio = np.sqrt(float(target.mass.sum()) / float(source.mass.sum()))
         source, target = unit_area(source), unit_area(target)
-        self.A, dx = _coefficients(source, k_source, source_descriptors)
+        self.A, dx = _coefficients(source, k, source_descriptors)
         self.D, dy = _coefficients(target, k_target, target_descriptors)
         if self.A.shape[1] != self.D.shape[1]:
             raise ValueError(f"{self.A.shape[1]} source and {self.D.shape[1]} target "
                              "descriptors differ")
-        scale = max(source.eigenvalues[k_source - 1], target.eigenvalues[k_target - 1], 1e-300)
-        lx, ly = source.eigenvalues[:k_source] / scale, target.eigenvalues[:k_target] / scale
+        scale = max(source.eigenvalues[k - 1], target.eigenvalues[k_target - 1], 1e-300)
+        lx, ly = source.eigenvalues[:k] / scale, target.eigenvalues[:k_target] / scale
         self.R2 = (ly[:, None] - lx[None, :]) ** 2             # Laplacian term, entrywise
         self.wd, self.wl, self.tol = descriptor_weight, laplacian_weight, tol
-        self.k_source, self.k_target = k_source, k_target
+        self.k_source, self.k_target = k, k_target
         cols = np.arange(dx.shape[1]) if n_commutativity is None else np.unique(
             np.linspace(0, dx.shape[1] - 1, min(n_commutativity, dx.shape[1])).astype(int))
-        px, py = source.eigenvectors[:, :k_source], target.eigenvectors[:, :k_target]
+        px, py = source.eigenvectors[:, :k], target.eigenvectors[:, :k_target]
         self.pairs = []                 # (M (c, kx, kx), N (c, ky, ky), w): w Σ ‖C M − N C‖²
         if commutativity_weight > 0:
             self.pairs.append((_multiplication(source, px, dx[:, cols]),
@@ -169,13 +171,14 @@ class FunctionalMapEnergy:
         return x.reshape(ky, kx)
 
 
+@deprecated_signature(renamed={"k_source": "k"}, keyword_only=("k_target",))
 def fit_functional_map(source: Basis, target: Basis, source_descriptors, target_descriptors,
-                       k_source: int = 30, k_target: int | None = None, *,
+                       k: int = 30, *, k_target: int | None = None,
                        descriptor_weight: float = 1.0, laplacian_weight: float = 1e-2,
                        commutativity_weight: float = 1e-1, n_commutativity: int | None = 32,
                        orientation_weight: float = 0.0, source_mesh=None, target_mesh=None,
                        orientation: str = "preserving", tol: float = 1e-9) -> FunctionalMap:
-    """The functional map **source → target** (a (k_target, k_source) matrix) minimizing the
+    """The functional map **source → target** (a (k_target, k) matrix) minimizing the
     energy of the module docstring, plus, with ``orientation_weight > 0``, the orientation
     term ``w_o Σ_j ‖C O^X_j ∓ O^Y_j C‖²`` of Ren et al. 2018 (see
     :mod:`~specgeo.correspondence.orientation`; ``−`` for ``orientation="preserving"``,
@@ -190,8 +193,9 @@ def fit_functional_map(source: Basis, target: Basis, source_descriptors, target_
         in the given bases (it carries the factor √(A_target / A_source)).
     source_descriptors, target_descriptors : (n, q) arrays
         Corresponding descriptor columns.
-    k_source, k_target : int
-        Sizes of the map (``k_target`` defaults to ``k_source``).
+    k, k_target : int
+        Sizes of the map: eigenfunctions of the source and of the target (``k_target``
+        defaults to ``k``); C is (k_target, k).
     descriptor_weight, laplacian_weight, commutativity_weight, orientation_weight : float
         The weights w_d, w_l, w_c, w_o (non-negative).
     n_commutativity : int or None
@@ -220,7 +224,7 @@ def fit_functional_map(source: Basis, target: Basis, source_descriptors, target_
         If conjugate gradients do not reach ``tol``.
     """
     energy = FunctionalMapEnergy(
-        source, target, source_descriptors, target_descriptors, k_source, k_target,
+        source, target, source_descriptors, target_descriptors, k, k_target=k_target,
         descriptor_weight=descriptor_weight, laplacian_weight=laplacian_weight,
         commutativity_weight=commutativity_weight, n_commutativity=n_commutativity,
         orientation_weight=orientation_weight, source_mesh=source_mesh,

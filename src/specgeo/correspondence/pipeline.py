@@ -226,7 +226,7 @@ def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None =
         dt = np.hstack([dt] + [D.heat_kernel_map(target, int(b), times) for b in lm[:, 1]])
         ds = np.hstack([ds] + [D.heat_kernel_map(source, int(a), times) for a in lm[:, 0]])
     oriented = source_mesh is not None and target_mesh is not None and orientation_weight > 0
-    energy = FunctionalMapEnergy(target, source, dt, ds, k_source=k0,
+    energy = FunctionalMapEnergy(target, source, dt, ds, k=k0,
                                  commutativity_weight=commutativity_weight,
                                  orientation_weight=orientation_weight if oriented else 0.0,
                                  source_mesh=target_mesh, target_mesh=source_mesh)
@@ -239,7 +239,7 @@ def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None =
         C, T = icp(C, target, source, samples=samples)
     elif method == "zoomout":
         modes = ("plain", "bijective") if refine == "best" else (refine,)
-        runs = [zoomout(C, target, source, k_final=k, step=zoomout_step, samples=samples,
+        runs = [zoomout(C, target, source, k=k, step=zoomout_step, samples=samples,
                         bijective=mode == "bijective") for mode in modes]
         # the fitted objective at k_init of the map each refinement ends with
         scores = [energy.value(T.to_functional(source, target).C[:k0, :k0]) for _, T in runs]

@@ -11,7 +11,7 @@ neighbours, ``T(y) = argmin_x ‖Φ_X[x] Cᵀ − Φ_Y[y]‖``, then the functio
   orthogonal functional maps between unit-area bases.
 * **ZoomOut** (Melzi, Ren, Rodolà, Sharma, Wonka & Ovsjanikov 2019, "ZoomOut: spectral
   upsampling for efficient shape correspondence", ACM TOG 38(6)): grow k by ``step`` every
-  iteration, from the size of the initial map to ``k_final`` — no orthogonality constraint,
+  iteration, from the size of the initial map to ``k`` — no orthogonality constraint,
   the upsampling itself regularizes.
 * **Bijective ZoomOut** (the discrete solver of Ren, Melzi, Wonka & Ovsjanikov 2021,
   "Discrete optimization for shape matching", Computer Graphics Forum 40(5), SGP): ZoomOut
@@ -38,6 +38,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solve_triangular
 
+from .._deprecation import deprecated_signature
 from ..spectrum.basis import Basis
 from .maps import FunctionalMap, PointMap, best_scoring_rows, nearest_rows
 from .scale import unit_area
@@ -88,8 +89,9 @@ def _dual(C: np.ndarray, px: np.ndarray, py: np.ndarray, Cr: np.ndarray | None =
     return best_scoring_rows(py[:, :ky] @ (C + Cr.T), px[:, :kx], offsets)
 
 
-def icp(fmap: FunctionalMap, source: Basis, target: Basis, iterations: int = 10,
-        tol: float = 1e-10, *, samples=None) -> tuple[FunctionalMap, PointMap]:
+@deprecated_signature(keyword_only=("iterations", "tol"))
+def icp(fmap: FunctionalMap, source: Basis, target: Basis, *, iterations: int = 10,
+        tol: float = 1e-10, samples=None) -> tuple[FunctionalMap, PointMap]:
     """Spectral ICP on a map X → Y.
 
     Parameters
@@ -126,10 +128,11 @@ def icp(fmap: FunctionalMap, source: Basis, target: Basis, iterations: int = 10,
     return FunctionalMap(ratio * C), PointMap(T, source.n)
 
 
-def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k_final: int, step: int = 1,
-            n_samples: int | None = None, seed: int = 0, *, samples=None,
+@deprecated_signature(renamed={"k_final": "k"}, keyword_only=("step", "n_samples", "seed"))
+def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k: int, *, step: int = 1,
+            n_samples: int | None = None, seed: int = 0, samples=None,
             bijective: bool = False) -> tuple[FunctionalMap, PointMap]:
-    """ZoomOut on a map X → Y from ``k = min(fmap sizes)`` up to ``k_final`` eigenfunctions
+    """ZoomOut on a map X → Y from ``k = min(fmap sizes)`` up to ``k`` eigenfunctions
     (both shapes), ``step`` at a time.
 
     Parameters
@@ -137,8 +140,8 @@ def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k_final: int, ste
     fmap : FunctionalMap
         The initial map X → Y.
     source, target : Basis
-        Φ_X and Φ_Y (at least ``k_final`` eigenpairs each).
-    k_final, step : int
+        Φ_X and Φ_Y (at least ``k`` eigenpairs each).
+    k, step : int
         The final size and the increment.
     n_samples, seed : int
         Shorthand for ``samples``: that many area-weighted random vertices on each shape.
@@ -150,19 +153,19 @@ def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k_final: int, ste
     Returns
     -------
     (FunctionalMap, PointMap)
-        The final (k_final, k_final) map X → Y and its dual dense point map Y → X.
+        The final (k, k) map X → Y and its dual dense point map Y → X.
 
     Raises
     ------
     ValueError
-        If ``k_final`` is outside [initial size, basis sizes] or ``step < 1``.
+        If ``k`` is outside [initial size, basis sizes] or ``step < 1``.
     """
     from .sampling import area_weighted_samples
 
     k0 = min(fmap.k_source, fmap.k_target)
-    if not k0 <= k_final <= min(source.k, target.k):
-        raise ValueError(f"k_final must be in [{k0}, {min(source.k, target.k)}] (the initial "
-                         f"map's size and the bases' sizes), got {k_final}")
+    if not k0 <= k <= min(source.k, target.k):
+        raise ValueError(f"k must be in [{k0}, {min(source.k, target.k)}] (the initial "
+                         f"map's size and the bases' sizes), got {k}")
     if step < 1:
         raise ValueError(f"step must be ≥ 1, got {step}")
     if samples is None and n_samples is not None:
@@ -172,27 +175,27 @@ def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k_final: int, ste
     exact = sx is None
     px = source.eigenvectors if exact else source.eigenvectors[sx]
     py = target.eigenvectors if exact else target.eigenvectors[sy]
-    qy = None if exact else _least_squares(py[:, :k_final])
-    qx = None if exact or not bijective else _least_squares(px[:, :k_final])
+    qy = None if exact else _least_squares(py[:, :k])
+    qx = None if exact or not bijective else _least_squares(px[:, :k])
     C = C[:k0, :k0]
     # the reverse map Y → X from the point map X → Y that C itself suggests:
     # T'(x) = argmin_y ‖Φ_Y[y] C − Φ_X[x]‖ (the images of deltas under C's adjoint)
     Cr = _induced(py, px, nearest_rows(px[:, :k0], py[:, :k0] @ C), k0, source, qx) \
         if bijective else None
-    for k in [*range(k0 + step, k_final, step), k_final] if k0 < k_final else []:
+    for size in [*range(k0 + step, k, step), k] if k0 < k else []:
         T = _dual(C, px, py, Cr)
         if bijective:
-            Cr, C = (_induced(py, px, _dual(Cr, py, px, C), k, source, qx),
-                     _induced(px, py, T, k, target, qy))
+            Cr, C = (_induced(py, px, _dual(Cr, py, px, C), size, source, qx),
+                     _induced(px, py, T, size, target, qy))
         else:
-            C = _induced(px, py, T, k, target, qy)
+            C = _induced(px, py, T, size, target, qy)
     fx, fy = source.eigenvectors, target.eigenvectors
-    if not exact:     # one last iteration at k_final on every vertex, exact B-projections
+    if not exact:     # one last iteration at k on every vertex, exact B-projections
         T = _dual(C, fx, fy, Cr)
         if bijective:
-            Cr, C = (_induced(fy, fx, _dual(Cr, fy, fx, C), k_final, source),
-                     _induced(fx, fy, T, k_final, target))
+            Cr, C = (_induced(fy, fx, _dual(Cr, fy, fx, C), k, source),
+                     _induced(fx, fy, T, k, target))
         else:
-            C = _induced(fx, fy, T, k_final, target)
+            C = _induced(fx, fy, T, k, target)
     T = _dual(C, fx, fy, Cr)
     return FunctionalMap(ratio * C), PointMap(T, source.n)

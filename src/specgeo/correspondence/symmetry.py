@@ -62,6 +62,6 @@ def reflection_symmetry(mesh, basis: Basis, k: int | None = None, *, k_init: int
                                  orientation_weight=orientation_weight, source_mesh=mesh,
                                  target_mesh=mesh, orientation="reversing")
     s = None if n_samples is None else farthest_point_samples(mesh.vertices, n_samples)
-    _, S = zoomout(FunctionalMap(energy.solve()), b, b, k_final=k,
+    _, S = zoomout(FunctionalMap(energy.solve()), b, b, k=k,
                    samples=None if s is None else (s, s))
     return S
