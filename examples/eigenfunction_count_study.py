@@ -71,7 +71,7 @@ def main():
         tubes.mkdir(parents=True, exist_ok=True)
         for i, m in enumerate(tube_poses(5, count=24, seed=0)):
             write_mesh(tubes / f"tube_pose{i}.off", m)
-        report("tube figures", run_study(tubes, tubes / "out", n_eig=args.n_eig,
+        report("tube figures", run_study(tubes, tubes / "out", k=args.n_eig,
                                          samples=args.samples, progress=progress, cache=cache))
     if args.faust is not None:
         faust = args.out / "faust"
@@ -80,7 +80,7 @@ def main():
             link = faust / f"{name}.off"
             if not link.exists():
                 link.symlink_to((args.faust / f"{name}.off").resolve())
-        report("FAUST", run_study(faust, faust / "out", n_eig=args.n_eig, samples=args.samples,
+        report("FAUST", run_study(faust, faust / "out", k=args.n_eig, samples=args.samples,
                                   progress=progress, cache=cache))
 
 

@@ -29,7 +29,7 @@ def study(poses, tmp_path_factory):
     for i, m in enumerate(poses):
         write_mesh(folder / f"pose{i}.off", m)
     calls = []
-    result = run_study(folder, folder / "out", n_eig=GRID, samples=200,
+    result = run_study(folder, folder / "out", k=GRID, samples=200,
                        progress=lambda done, total, msg: calls.append((done, total)))
     return folder, result, calls
 
@@ -107,7 +107,7 @@ def test_map_files_give_the_same_study_as_identity(poses, tmp_path):
     write_mesh(renumbered / "b.off", b_perm)
     PointMap(perm, a.n_vertices).save(maps / "a__b.txt")
     PointMap(inv, a.n_vertices).save(maps / "b__a.txt")
-    kw = dict(n_eig=[5, 20], samples=100, descriptors=("wks",))
+    kw = dict(k=[5, 20], samples=100, descriptors=("wks",))
     r1 = run_study(plain, tmp_path / "o1", **kw)
     r2 = run_study(renumbered, tmp_path / "o2", gt=maps, **kw)
     first = lambda r: [(p["n_eig"], p["hit_rate"], p["cmc"]) for p in r["pairs"]  # noqa: E731
@@ -136,4 +136,4 @@ def test_bad_input(poses, tmp_path):
     with pytest.raises(ValueError, match="subset"):
         run_study(tmp_path, tmp_path / "out", descriptors=("gps",))
     with pytest.raises(ValueError, match="increasing"):
-        run_study(tmp_path, tmp_path / "out", n_eig=[10, 5])
+        run_study(tmp_path, tmp_path / "out", k=[10, 5])

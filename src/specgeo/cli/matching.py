@@ -286,7 +286,7 @@ def study(folder, gt, descriptors, n_eig, samples, geodesic, cache, out, as_json
     names = tuple(d.strip() for d in descriptors.split(",") if d.strip())
     progress = None if as_json else (
         lambda done, total, msg: click.echo(f"[{done}/{total}] {msg}", err=True))
-    res = run_study(folder, out, gt=gt, descriptors=names, n_eig=_eigen_grid(n_eig),
+    res = run_study(folder, out, gt=gt, descriptors=names, k=_eigen_grid(n_eig),
                     samples=samples, progress=progress, geodesic=geodesic, cache=cache)
     lines = [f"{len(res['names'])} shapes, Ñ = {res['n_eig'][0]} … {res['n_eig'][-1]}"]
     for d, s in res["summary"].items():

@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..io_safety import atomic_path, atomic_write
 from ..mesh import read_mesh
 from ..operators import cotan_laplacian
@@ -193,8 +194,10 @@ def _plot(path: Path, x, curves: dict, per_pair: dict, ylabel: str, xlabel: str,
         fig.savefig(tmp)
 
 
-def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, samples=500,
-              progress=None, *, geodesic: str = "heat", seed: int = 0,
+@deprecated_signature(renamed={"n_eig": "k"},
+                      keyword_only=("gt", "descriptors", "k", "samples", "progress"))
+def run_study(folder, out, *, gt="identity", descriptors=DESCRIPTORS, k=None, samples=500,
+              progress=None, geodesic: str = "heat", seed: int = 0,
               n_descriptors: int = 100, cache=None) -> dict:
     """Run the [Study] study on the meshes of ``folder`` and write its tables and plots to
     ``out`` (module docstring).
@@ -204,7 +207,7 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
     gt : ``"identity"`` (equal vertex counts, vertex i ↔ vertex i) or a folder of map files
         ``<source>__<target>.txt``.
     descriptors : a subset of ``("hks", "wks")``.
-    n_eig : the largest Ñ (default 1000) or an explicit increasing sequence of Ñ ≥ 3; capped
+    k : the largest Ñ (default 1000) or an explicit increasing sequence of Ñ ≥ 3; capped
         at what the bases can hold (n − 2 eigenpairs of the smallest mesh).
     samples : evaluated source vertices per shape (None: all).
     progress : ``callable(done, total, message)`` called after each pair.
@@ -222,18 +225,18 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
                          f"{descriptors}")
     if samples is not None and (int(samples) != samples or samples < 1):
         raise ValueError(f"samples must be a positive integer or None, got {samples}")
-    if n_eig is not None and np.ndim(n_eig) == 0:
-        eigen_counts(n_eig)                                         # validates n_eig
-    elif n_eig is not None:
-        request = np.asarray(n_eig)
+    if k is not None and np.ndim(k) == 0:
+        eigen_counts(k)                                             # validates k
+    elif k is not None:
+        request = np.asarray(k)
         if request.dtype.kind not in "iu" or request.ndim != 1 or len(request) == 0 or \
                 request.min() < 3 or not (np.diff(request) > 0).all():
-            raise ValueError("n_eig must be an integer ≥ 3 or an increasing sequence of them")
+            raise ValueError("k must be an integer ≥ 3 or an increasing sequence of them")
     names, meshes = load_collection(folder)
     truths = _truths(gt, names, meshes)
     cap = min(m.n_vertices for m in meshes) - 2
-    if n_eig is None or np.ndim(n_eig) == 0:
-        grid = eigen_counts(min(1000 if n_eig is None else int(n_eig), cap))
+    if k is None or np.ndim(k) == 0:
+        grid = eigen_counts(min(1000 if k is None else int(k), cap))
     else:
         grid = request[request <= cap]
         if len(grid) == 0:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..errors import OperatorError
 from ..filters import commute_time
 from ..kernels.truncated import embedding, zero_modes
@@ -84,7 +85,8 @@ def reorder(mesh: Mesh, order) -> Mesh:
     return Mesh(mesh.vertices[o], faces[np.argsort(faces.max(axis=1), kind="stable")])
 
 
-def spectral_bisection(mesh: Mesh, balanced: bool = False, *, op: Operator | None = None,
+@deprecated_signature(keyword_only=("balanced",))
+def spectral_bisection(mesh: Mesh, *, balanced: bool = False, op: Operator | None = None,
                        basis: Basis | None = None) -> np.ndarray:
     """Boolean labels of a two-way cut: ``φ₂ > 0`` (the nodal domains of the Fiedler vector)
     or, with ``balanced=True``, ``φ₂`` above its median (two halves of equal vertex count)."""
@@ -92,17 +94,18 @@ def spectral_bisection(mesh: Mesh, balanced: bool = False, *, op: Operator | Non
     return f > (np.median(f) if balanced else 0.0)
 
 
+@deprecated_signature(renamed={"random_state": "seed"})
 def segment(mesh: Mesh, n_segments: int, k: int | None = None, *, op: Operator | None = None,
-            basis: Basis | None = None, random_state: int = 0) -> np.ndarray:
+            basis: Basis | None = None, seed: int = 0) -> np.ndarray:
     """Labels (n,) in ``0..n_segments−1`` by k-means on ``(φ_i/√λ_i)_{i=2..k+1}`` (default
-    k = n_segments), initialized by k-means++ with ``random_state`` and 10 restarts."""
+    k = n_segments), initialized by k-means++ with ``seed`` and 10 restarts."""
     from sklearn.cluster import KMeans
 
     c = check_k(n_segments, "n_segments")
     k = c if k is None else check_k(k)
     b = _basis(mesh, k + 1, op, basis)
     x = embedding(b.truncate(k + 1), commute_time(), start=1)
-    return KMeans(n_clusters=c, n_init=10, random_state=random_state).fit_predict(x)
+    return KMeans(n_clusters=c, n_init=10, random_state=seed).fit_predict(x)
 
 
 __all__ = ["fiedler_vector", "fiedler_order", "front_widths", "reorder", "spectral_bisection",

@@ -8,7 +8,7 @@ signature ``GPS(x) = (φ_i(x)/√λ_i)_i`` the symmetry becomes the reflection
 ``S = diag(s)``: ``GPS(T(x)) = S·GPS(x)``.  So
 
 1. keep the eigenfunctions whose eigenvalue is simple (relative gap to both neighbours
-   ≥ ``min_gap``); the first ``dims`` of them are searched, the first ``check`` score;
+   ≥ ``min_gap``); the first ``k_search`` of them are searched, the first ``check`` score;
 2. search sign vectors s by beam search, one eigenfunction at a time (keeping the ``beam``
    best non-trivial prefixes; the all-plus prefix, the identity, is always kept but never
    returned).  The candidate map is ``T(x) = argmin_y ‖S·φ(x) − φ(y)‖`` on sample points
@@ -18,7 +18,7 @@ signature ``GPS(x) = (φ_i(x)/√λ_i)_i`` the symmetry becomes the reflection
 3. each of the best ``candidates`` sign maps (nearest neighbours in the signed GPS) is
    refined by spectral ICP on the sample points — Procrustes fit of an orthogonal C with
    ``Φ[T] ≈ Φ C``, then ``T`` = nearest neighbours of ``Φ C`` — and the smallest final
-   residual wins, among the maps that are not the identity (trace C ≤ refine_k − 2); the
+   residual wins, among the maps that are not the identity (trace C ≤ k_refine − 2); the
    map of every vertex comes from the winner's C.
 
 Measured on FAUST (docs/processing.md): scoring by the plain nearest-neighbour distance of
@@ -36,6 +36,7 @@ import numpy as np
 from scipy.linalg import orthogonal_procrustes
 from scipy.spatial import cKDTree
 
+from .._deprecation import deprecated_signature
 from ..filters import gps
 from ..kernels.truncated import embedding, zero_modes
 from ..mesh.core import Mesh
@@ -87,21 +88,21 @@ def _score(e: np.ndarray, w: np.ndarray, pts: np.ndarray, tree: cKDTree, signs: 
     return float(np.abs(corr - target).mean() / 2)
 
 
-def sign_candidates(basis: Basis, dims: int = 12, *, check: int = 30, beam: int = 8,
-                    sample: int = 1000, min_gap: float = 0.02, random_state: int = 0):
+def sign_candidates(basis: Basis, k_search: int = 12, *, check: int = 30, beam: int = 8,
+                    sample: int = 1000, min_gap: float = 0.02, seed: int = 0):
     """Non-trivial sign vectors ranked by score (step 2 of the module docstring).
 
-    The first ``dims`` simple eigenfunctions are searched; the first ``check`` simple ones
-    (≥ dims) score a candidate.  Returns ``(indices, [(score, signs), …])``: the eigenpair
+    The first ``k_search`` simple eigenfunctions are searched; the first ``check`` simple ones
+    (≥ k_search) score a candidate.  Returns ``(indices, [(score, signs), …])``: the eigenpair
     indices searched and up to ``beam`` candidates, best first."""
-    dims = check_k(dims, "dims")
-    simple = simple_eigenvalues(basis, max(dims, check_k(check, "check")), min_gap)
+    k_search = check_k(k_search, "k_search")
+    simple = simple_eigenvalues(basis, max(k_search, check_k(check, "check")), min_gap)
     if len(simple) < 2:
         raise ValueError(f"only {len(simple)} simple eigenvalues (min_gap={min_gap}); compute "
                          "more eigenpairs or lower min_gap")
-    idx = simple[:dims]
+    idx = simple[:k_search]
     e = basis.eigenvectors[:, simple] * np.sqrt(float(basis.mass.sum()))
-    rng = np.random.default_rng(random_state)
+    rng = np.random.default_rng(seed)
     pts = rng.choice(basis.n, size=min(check_k(sample, "sample"), basis.n), replace=False)
     w = np.asarray(basis.mass.sum(axis=1)).ravel()[pts]
     keep = [np.zeros(0)]                               # the all-plus prefix comes first
@@ -128,17 +129,19 @@ def _icp(phi: np.ndarray, T: np.ndarray, rounds: int, pts: np.ndarray):
     return tree.query(phi @ C)[1], C, float(np.sqrt((d**2).mean() / (phi[pts]**2).sum(1).mean()))
 
 
-def intrinsic_symmetry(mesh_or_basis, dims: int = 8, *, k: int = 60, check: int = 16,
-                       candidates: int = 4, refine: int = 4, refine_k: int = 20, beam: int = 8,
+@deprecated_signature(renamed={"dims": "k_search", "refine_k": "k_refine",
+                               "random_state": "seed"})
+def intrinsic_symmetry(mesh_or_basis, k_search: int = 8, *, k: int = 60, check: int = 16,
+                       candidates: int = 4, refine: int = 4, k_refine: int = 20, beam: int = 8,
                        sample: int = 1000, min_gap: float = 0.05,
-                       random_state: int = 0) -> Symmetry:
+                       seed: int = 0) -> Symmetry:
     """The best non-trivial intrinsic symmetry of a shape (module docstring).
 
     ``mesh_or_basis`` is a Mesh (k cotangent eigenpairs are computed) or a Basis.  The best
     ``candidates`` sign vectors are each refined by ``refine`` rounds of spectral ICP with
-    the first ``refine_k`` non-constant eigenfunctions; the one with the smallest ICP
+    the first ``k_refine`` non-constant eigenfunctions; the one with the smallest ICP
     residual wins, among those whose C is not the identity in disguise (at least one
-    eigenfunction flipped: ``trace C ≤ refine_k − 2``).  ``refine=0`` returns the plain sign
+    eigenfunction flipped: ``trace C ≤ k_refine − 2``).  ``refine=0`` returns the plain sign
     map of the best candidate."""
     if isinstance(mesh_or_basis, Basis):
         basis = mesh_or_basis
@@ -146,8 +149,8 @@ def intrinsic_symmetry(mesh_or_basis, dims: int = 8, *, k: int = 60, check: int 
         basis = eigenbasis(cotan_laplacian(mesh_or_basis), check_k(k))
     else:
         raise TypeError(f"expected a Mesh or a Basis, got {type(mesh_or_basis).__name__}")
-    idx, cands = sign_candidates(basis, dims, check=check, beam=max(beam, candidates),
-                                 sample=sample, min_gap=min_gap, random_state=random_state)
+    idx, cands = sign_candidates(basis, k_search, check=check, beam=max(beam, candidates),
+                                 sample=sample, min_gap=min_gap, seed=seed)
     g = _gps(basis, idx)
     tree = cKDTree(g)
     maps = [(tree.query(g * signs)[1], signs, score)
@@ -156,9 +159,9 @@ def intrinsic_symmetry(mesh_or_basis, dims: int = 8, *, k: int = 60, check: int 
         T, signs, score = maps[0]
         return Symmetry(T, signs, idx, score)
     nz = zero_modes(basis)
-    stop = min(basis.k, nz + check_k(refine_k, "refine_k"))
+    stop = min(basis.k, nz + check_k(k_refine, "k_refine"))
     phi = basis.eigenvectors[:, nz:stop]
-    pts = np.random.default_rng(random_state).choice(basis.n, min(sample, basis.n), replace=False)
+    pts = np.random.default_rng(seed).choice(basis.n, min(sample, basis.n), replace=False)
     best = None
     for T0, signs, score in maps:
         T, C, resid = _icp(phi, T0, check_k(refine, "refine"), pts)
