@@ -75,16 +75,16 @@ def test_pairwise_chunks_and_nearest(signatures, monkeypatch):
                                rtol=1e-15)
     monkeypatch.setattr(feature_distances, "BLOCK_ENTRIES", 500)  # chunks of 3 rows
     np.testing.assert_array_equal(wks_distance(w, w[::-1], e), full)
-    idx, dist = wks_distance(w, w[::-1], e, k=3)
+    idx, dist = wks_distance(w, w[::-1], e, n_neighbors=3)
     np.testing.assert_array_equal(idx, np.argsort(full, axis=1)[:, :3])
     np.testing.assert_array_equal(dist, np.sort(full, axis=1)[:, :3])
     # each vertex's nearest neighbour in its own (reversed) copy is itself
-    i, _ = pairwise(h, h[::-1], k=1)
+    i, _ = pairwise(h, h[::-1], n_neighbors=1)
     np.testing.assert_array_equal(i[:, 0], np.arange(b.n)[::-1])
     with pytest.raises(ValueError):
         pairwise(h, h[:, :3])
     with pytest.raises(ValueError):
-        pairwise(h, h, k=0)
+        pairwise(h, h, n_neighbors=0)
     with pytest.raises(ValueError, match="finite"):
         pairwise(np.full((2, 3), np.nan), h[:, :3])
 

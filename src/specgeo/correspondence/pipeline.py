@@ -70,9 +70,9 @@ def _landmarks(landmarks, source: Basis, target: Basis) -> np.ndarray | None:
 
 def _nearest(source_features, target_features, metric) -> PointMap:
     """Nearest target row for each source row; ``metric`` is a name or a callable
-    ``(A, B, k=None) → distances | (indices, distances)`` like the [Study] distances."""
+    ``(A, B, n_neighbors=None) → distances | (indices, distances)`` like the [Study] distances."""
     if callable(metric):
-        idx, _ = metric(source_features, target_features, k=1)
+        idx, _ = metric(source_features, target_features, n_neighbors=1)
         return PointMap(idx[:, 0], len(target_features))
     return PointMap(nearest_rows(source_features, target_features), len(target_features))
 
@@ -80,7 +80,7 @@ def _nearest(source_features, target_features, metric) -> PointMap:
 def descriptor_features(source: Basis, target: Basis, kind: str, k: int, n: int):
     """Comparable ``(source features, target features, metric)`` for ``kind`` ``"hks"`` or
     ``"wks"`` on the first k eigenpairs: both shapes on the source's time / energy grid of
-    n values, with the [Study] feature distance as ``metric(A, B, k=None)``."""
+    n values, with the [Study] feature distance as ``metric(A, B, n_neighbors=None)``."""
     from .. import descriptors as D
 
     s, t = unit_area(source).truncate(k), unit_area(target).truncate(k)
@@ -88,11 +88,11 @@ def descriptor_features(source: Basis, target: Basis, kind: str, k: int, n: int)
         times = D.hks_times(s.eigenvalues, n)
         fs, ft = D.hks(s, times), D.hks(t, times)
         tr_s, tr_t = D.heat_trace(s, times), D.heat_trace(t, times)
-        metric = lambda a, b, k=None: D.hks_distance(a, b, times, tr_s, tr_t, k=k)  # noqa: E731
+        metric = lambda a, b, **kw: D.hks_distance(a, b, times, tr_s, tr_t, **kw)  # noqa: E731
     else:
         energies, sigma = D.wks_energies(s.eigenvalues, n)
         fs, ft = D.wks(s, energies, sigma=sigma), D.wks(t, energies, sigma=sigma)
-        metric = lambda a, b, k=None: D.wks_distance(a, b, energies, k=k)  # noqa: E731
+        metric = lambda a, b, **kw: D.wks_distance(a, b, energies, **kw)  # noqa: E731
     return fs, ft, metric
 
 

@@ -62,6 +62,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
+from .._deprecation import deprecated_signature
 from ..descriptors import hks
 from ..descriptors.hks import LN10_4
 from ..filters import heat
@@ -488,10 +489,11 @@ def _upper_level(source_basis, target_basis, cs, ct, fs, ft, t, options, iterati
     return ok[cl_s[:, None], cl_t[None, :]]
 
 
+@deprecated_signature(renamed={"n_neighbours": "n_neighbors"})
 def match_features(source_basis: Basis, target_basis: Basis, source_features, target_features,
                    *, t: float | None = None, hierarchy: bool = False, source_mesh=None,
                    target_mesh=None, t_centres: float | None = None, spacing: float = 0.15,
-                   n_neighbours: int = 8,
+                   n_neighbors: int = 8,
                    eps: float = 1e-3, iterations: int = 100, min_confidence: float = 0.0,
                    seed: int = 0) -> FeatureMatch:
     """Heat kernel tensor matching **source → target** of the feature vertices (module
@@ -521,10 +523,10 @@ def match_features(source_basis: Basis, target_basis: Basis, source_features, ta
         ct = _centres(target_mesh, target_basis, spacing * np.sqrt(target_mesh.area))
         tc = 16 * t if t_centres is None else float(t_centres)
         allowed = _upper_level(source_basis, target_basis, cs, ct, fs, ft, tc,
-                               dict(n_neighbours=n_neighbours, eps=eps, seed=seed), iterations)
+                               dict(n_neighbours=n_neighbors, eps=eps, seed=seed), iterations)
         info.update(centres=(len(cs), len(ct)),
                     candidates=None if allowed is None else int(allowed.sum()))
-    tensor = build_tensor(ds, dt, hs, ht, candidates=allowed, n_neighbours=n_neighbours,
+    tensor = build_tensor(ds, dt, hs, ht, candidates=allowed, n_neighbours=n_neighbors,
                           eps=eps, seed=seed)
     X, history = power_iteration(tensor, iterations,
                                  init=None if allowed is None else allowed.astype(float))

@@ -10,13 +10,15 @@
 The integrals are trapezoid rules on the given grids, so both distances are weighted scipy
 metrics (Minkowski p = 2 and Canberra) evaluated by :func:`pairwise`, row chunk by row
 chunk: a full (n₁, n₂) matrix costs only its own memory (10k × 10k float64: 800 MB), and
-``k=…`` returns the k nearest neighbours without ever holding it.
+``n_neighbors=…`` returns the nearest neighbours without ever holding it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from scipy.spatial.distance import cdist
+
+from .._deprecation import deprecated_signature
 
 #: entries of one distance block (row chunk × n₂): 2²³ float64 = 64 MB
 BLOCK_ENTRIES = 1 << 23
@@ -42,13 +44,16 @@ def _features(x, q: int, name: str) -> np.ndarray:
     return a
 
 
-def pairwise(X, Y, metric: str = "euclidean", k: int | None = None, **kwds):
+@deprecated_signature(renamed={"k": "n_neighbors"}, keyword_only=("n_neighbors",))
+def pairwise(X, Y, metric: str = "euclidean", *, n_neighbors: int | None = None, **kwds):
     """Distances between the rows of X (n₁, d) and Y (n₂, d) by ``scipy.spatial.distance.cdist``
     (``metric`` and its keywords, e.g. ``w``), in row chunks of at most
     :data:`BLOCK_ENTRIES` entries.
 
-    ``k=None``: the (n₁, n₂) matrix.  ``k``: ``(indices, distances)``, both (n₁, k), the k
-    nearest rows of Y for each row of X, sorted by distance."""
+    ``n_neighbors=None``: the (n₁, n₂) matrix.  ``n_neighbors=k``: ``(indices,
+    distances)``, both (n₁, k), the k nearest rows of Y for each row of X, sorted by
+    distance."""
+    k = n_neighbors
     X, Y = np.asarray(X, dtype=np.float64), np.asarray(Y, dtype=np.float64)
     if X.ndim != 2 or Y.ndim != 2 or X.shape[1] != Y.shape[1]:
         raise ValueError(f"X and Y must be (n₁, d) and (n₂, d), got {X.shape} and {Y.shape}")
@@ -56,7 +61,7 @@ def pairwise(X, Y, metric: str = "euclidean", k: int | None = None, **kwds):
         raise ValueError("X and Y must be finite")
     n1, n2 = len(X), len(Y)
     if k is not None and (int(k) != k or not 1 <= k <= n2):
-        raise ValueError(f"k must be an integer in [1, {n2}], got {k}")
+        raise ValueError(f"n_neighbors must be an integer in [1, {n2}], got {k}")
     rows = max(1, BLOCK_ENTRIES // max(n2, 1))
     out = (np.empty((n1, n2)) if k is None else
            (np.empty((n1, int(k)), dtype=np.int64), np.empty((n1, int(k)))))
@@ -73,10 +78,11 @@ def pairwise(X, Y, metric: str = "euclidean", k: int | None = None, **kwds):
     return out
 
 
-def hks_distance(hks1, hks2, times, traces1, traces2=None, k: int | None = None):
+@deprecated_signature(renamed={"k": "n_neighbors"}, keyword_only=("n_neighbors",))
+def hks_distance(hks1, hks2, times, traces1, traces2=None, *, n_neighbors: int | None = None):
     """Seed 001 eq. 27 between the rows of ``hks1`` (n₁, q) and ``hks2`` (n₂, q) sampled at
     ``times`` (q,), each divided by its ``traces`` (q,) (module docstring).  Returns the
-    (n₁, n₂) matrix, or with ``k`` the k nearest neighbours as :func:`pairwise`."""
+    (n₁, n₂) matrix, or with ``n_neighbors`` the nearest neighbours as :func:`pairwise`."""
     t = np.asarray(times, dtype=np.float64)
     if t.ndim != 1 or not (t > 0).all():
         raise ValueError("times must be a 1-D array of positive values")
@@ -87,18 +93,19 @@ def hks_distance(hks1, hks2, times, traces1, traces2=None, k: int | None = None)
     if not ((tr1 > 0).all() and (tr2 > 0).all()):
         raise ValueError("traces must be positive")
     a, b = _features(hks1, q, "hks1") / tr1, _features(hks2, q, "hks2") / tr2
-    return pairwise(a, b, "minkowski", k=k, p=2, w=w)
+    return pairwise(a, b, "minkowski", n_neighbors=n_neighbors, p=2, w=w)
 
 
-def wks_distance(wks1, wks2, energies, k: int | None = None):
+@deprecated_signature(renamed={"k": "n_neighbors"}, keyword_only=("n_neighbors",))
+def wks_distance(wks1, wks2, energies, *, n_neighbors: int | None = None):
     """Seed 001 eq. 28 between the rows of ``wks1`` (n₁, q) and ``wks2`` (n₂, q) sampled at
-    ``energies`` (q,).  Returns the (n₁, n₂) matrix, or with ``k`` the k nearest neighbours
-    as :func:`pairwise`."""
+    ``energies`` (q,).  Returns the (n₁, n₂) matrix, or with ``n_neighbors`` the nearest
+    neighbours as :func:`pairwise`."""
     w = trapezoid_weights(energies)
     a, b = _features(wks1, len(w), "wks1"), _features(wks2, len(w), "wks2")
     if (a < 0).any() or (b < 0).any():
         raise ValueError("WKS values must be non-negative")
-    return pairwise(a, b, "canberra", k=k, w=w)
+    return pairwise(a, b, "canberra", n_neighbors=n_neighbors, w=w)
 
 
 __all__ = ["hks_distance", "wks_distance", "pairwise", "trapezoid_weights", "BLOCK_ENTRIES"]
