@@ -52,13 +52,13 @@ def test_is_the_dft_magnitude_of_the_log_derivative(bumpy_sphere):
     d = np.diff(np.log(hks(b, 2.0**tau, exclude_constant=False)), axis=1)
     j = np.arange(d.shape[1])
     dft = np.stack([np.abs(d @ np.exp(-2j * np.pi * f * j / len(j))) for f in range(4)], 1)
-    np.testing.assert_allclose(si_hks(b, tau=tau, n_freq=4), dft, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(si_hks(b, log_t=tau, n_freq=4), dft, rtol=1e-10, atol=1e-12)
 
 
 def test_rejects_bad_input(bumpy_sphere):
     b = _basis(bumpy_sphere, k=10)
-    for kw in (dict(alpha=1.0), dict(tau=[0.0, 1.0, 3.0]), dict(tau=[0.0, 1.0]),
-               dict(n_freq=0), dict(tau=np.arange(10.0), n_freq=6)):
+    for kw in (dict(alpha=1.0), dict(log_t=[0.0, 1.0, 3.0]), dict(log_t=[0.0, 1.0]),
+               dict(n_freq=0), dict(log_t=np.arange(10.0), n_freq=6)):
         with pytest.raises(ValueError):
             si_hks(b, **kw)
     dirichlet = eigenbasis(cotan_laplacian(rectangle(1.0, 1.0, 8), boundary="dirichlet"), 10,

@@ -96,7 +96,7 @@ def test_volumetric_shapedna_and_heat_trace(fine_ball):
         exact = 1 / (4 / 3 * np.pi) + np.sum(
             np.exp(-radial**2 * time) * radial**2
             / (4 * np.pi * (0.5 - np.sin(2 * radial) / (4 * radial))))
-        value = hks(basis, times=[time], exclude_constant=False)[centre, 0]
+        value = hks(basis, t=[time], exclude_constant=False)[centre, 0]
         assert value == pytest.approx(exact, rel=0.02)
 
 

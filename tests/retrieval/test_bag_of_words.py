@@ -112,7 +112,7 @@ def test_si_hks_words_survive_scaling_but_hks_words_do_not():
     times = np.geomspace(0.01, 1.0, 12)
     freq = {}
     for name, desc, log in (("si", lambda b: si_hks(b), False),
-                            ("hks", lambda b: hks(b, times=times), True)):
+                            ("hks", lambda b: hks(b, t=times), True)):
         v = Vocabulary(12, log=log).fit(desc(bases[0]))
         f = [v.bag_of_words(desc(b), b.mass.sum(axis=1).A1) for b in bases]
         freq[name] = np.abs(f[0] / f[0].sum() - f[1] / f[1].sum()).sum()

@@ -32,7 +32,7 @@ def test_extrema_find_the_tips_of_a_tube():
     """At a small time the HKS is largest where the Gaussian curvature is: the two caps."""
     m = shape("capsule", 0, 0.1)
     basis = eigenbasis(cotan_laplacian(m), 40)
-    peaks = hks_extrema(m.adjacency, hks(basis, times=[0.1 / basis.eigenvalues[1]])[:, 0])
+    peaks = hks_extrema(m.adjacency, hks(basis, t=[0.1 / basis.eigenvalues[1]])[:, 0])
     ends = {0, m.n_vertices - 1}                       # the two pole vertices
     d = np.linalg.norm(m.vertices[peaks[:2], None] - m.vertices[list(ends)][None], axis=2)
     assert d.min(axis=1).max() < 0.25                  # both top peaks sit on a cap (r = 0.2)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..kernels.truncated import diagonal, zero_modes
 from ..spectrum.basis import Basis
 
@@ -28,7 +29,8 @@ def first_mode(basis: Basis, exclude_constant: bool) -> int:
     return start
 
 
-def spectral_descriptor(basis: Basis, g, exclude_constant: bool = True) -> np.ndarray:
+@deprecated_signature(keyword_only=("exclude_constant",))
+def spectral_descriptor(basis: Basis, g, *, exclude_constant: bool = True) -> np.ndarray:
     """``desc_g(x) = Σ_{i ≥ start} g(λ_i) φ_i(x)²``: (n,) for a single filter, (n, q) for a
     bank of q filters (any :class:`~specgeo.filters.SpectralFilter` or callable ``g(λ)``).
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..filters import heat
 from ..kernels.truncated import kernel_rows
 from ..sources import check_free
@@ -22,17 +23,19 @@ from ..spectrum.basis import Basis
 from .filter_bank import first_mode
 
 
-def heat_kernel_map(basis: Basis, anchor: int, times, exclude_constant: bool = True) -> np.ndarray:
-    """``(h_{t_j}(anchor, x))_j`` for every vertex x, (n, q) for q times."""
+@deprecated_signature(renamed={"times": "t"}, keyword_only=("exclude_constant",))
+def heat_kernel_map(basis: Basis, anchor: int, t, *, exclude_constant: bool = True) -> np.ndarray:
+    """``(h_{t_j}(anchor, x))_j`` for every vertex x, (n, q) for q times ``t``."""
     if np.ndim(anchor) != 0:
         raise ValueError("anchor must be one vertex index; use heat_kernel_coordinates for many")
-    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    t = np.atleast_1d(np.asarray(t, dtype=np.float64))
     rows = kernel_rows(basis, heat(t), anchor, start=first_mode(basis, exclude_constant))
     check_free(basis, anchor, "anchor")
     return rows
 
 
-def heat_kernel_coordinates(basis: Basis, anchors, t: float,
+@deprecated_signature(keyword_only=("exclude_constant",))
+def heat_kernel_coordinates(basis: Basis, anchors, t: float, *,
                             exclude_constant: bool = True) -> np.ndarray:
     """``HKC(x) = (h_t(x, c_1), …, h_t(x, c_z))`` for every vertex x, (n, z)."""
     if np.ndim(t) != 0:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..filters import heat
 from ..spectrum.basis import Basis
 from .filter_bank import check_basis, first_mode, spectral_descriptor
@@ -27,40 +28,46 @@ from .filter_bank import check_basis, first_mode, spectral_descriptor
 LN10_4 = 4.0 * np.log(10.0)
 
 
-def hks_times(eigenvalues, n: int = 100) -> np.ndarray:
-    """``n`` times log-spaced in ``[4 ln10 / λ_max, 4 ln10 / λ_min⁺]`` (λ_min⁺ the smallest
+@deprecated_signature(renamed={"n": "n_times"})
+def hks_times(eigenvalues, n_times: int = 100) -> np.ndarray:
+    """``n_times`` times log-spaced in ``[4 ln10 / λ_max, 4 ln10 / λ_min⁺]`` (λ_min⁺ the smallest
     positive eigenvalue), ascending."""
     lam = np.asarray(eigenvalues, dtype=np.float64)
+    n = n_times
     if int(n) != n or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n}")
+        raise ValueError(f"n_times must be a positive integer, got {n}")
     pos = lam[lam > 0]
     if len(pos) == 0:
         raise ValueError("no positive eigenvalue: cannot choose heat times")
     lo, hi = pos.min(), pos.max()
     if n > 1 and not hi > lo:
         raise ValueError(f"one distinct positive eigenvalue ({lo:g}) gives no time range; "
-                         "compute more eigenpairs or pass times")
+                         "compute more eigenpairs or pass t")
     return np.geomspace(LN10_4 / hi, LN10_4 / lo, int(n))
 
 
-def heat_trace(basis: Basis, times, exclude_constant: bool = True) -> np.ndarray:
+@deprecated_signature(renamed={"times": "t"}, keyword_only=("exclude_constant",))
+def heat_trace(basis: Basis, t, *, exclude_constant: bool = True) -> np.ndarray:
     """``Σ_{i ≥ start} e^{−λ_i t}`` for each time, (q,): the integral of the HKS with the same
     ``exclude_constant`` (exactly ``1ᵀ B HKS`` for a lumped mass; module docstring)."""
     start = first_mode(basis, exclude_constant)
-    return heat(np.atleast_1d(times))(basis.eigenvalues[start:]).sum(axis=0)
+    return heat(np.atleast_1d(t))(basis.eigenvalues[start:]).sum(axis=0)
 
 
-def hks(basis: Basis, times=None, n_times: int = 100, scaled: bool = False,
+@deprecated_signature(renamed={"times": "t"},
+                      keyword_only=("n_times", "scaled", "exclude_constant"))
+def hks(basis: Basis, t=None, *, n_times: int = 100, scaled: bool = False,
         exclude_constant: bool = True) -> np.ndarray:
     """Heat kernel signature, (n, q): column j is ``HKS(·, t_j)`` (see module docstring).
 
-    ``times`` default to :func:`hks_times` of the basis eigenvalues (``n_times`` of them);
+    The heat times ``t`` (scalar or (q,)) default to :func:`hks_times` of the basis
+    eigenvalues (``n_times`` of them);
     ``scaled`` divides each column by :func:`heat_trace`."""
-    t = hks_times(check_basis(basis).eigenvalues, n_times) if times is None else np.atleast_1d(
-        np.asarray(times, dtype=np.float64))
-    out = spectral_descriptor(basis, heat(t), exclude_constant)
+    t = hks_times(check_basis(basis).eigenvalues, n_times) if t is None else np.atleast_1d(
+        np.asarray(t, dtype=np.float64))
+    out = spectral_descriptor(basis, heat(t), exclude_constant=exclude_constant)
     if scaled:
-        trace = heat_trace(basis, t, exclude_constant)
+        trace = heat_trace(basis, t, exclude_constant=exclude_constant)
         if not trace.all():
             raise ValueError(f"the heat trace underflows to 0 at t = {t[trace == 0][:3]}: "
                              "times too large for scaling")

@@ -18,13 +18,14 @@ octaves of t from ``10⁻²/λ_k`` up, which has ḣ ≈ 0 at both ends whenever
 ``λ_k/λ₂ ≲ 3·10⁸``.  Scaling the shape then scales every sampled time with it, so the
 descriptor is invariant exactly (not only for whole-sample shifts), at any size of the
 shape; an earlier fixed grid (t from 6·10⁻⁸ to 6·10⁴) silently failed for shapes far from
-unit area.  A given ``tau`` is used as it is.
+unit area.  A given ``log_t`` grid is used as it is.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..spectrum.basis import Basis
 from .hks import hks
 
@@ -42,21 +43,24 @@ def default_tau(basis: Basis, alpha: float = 2.0) -> np.ndarray:
     return DEFAULT_TAU + np.log(DEFAULT_START / top) / np.log(alpha)
 
 
-def si_hks(basis: Basis, alpha: float = 2.0, tau=None, n_freq: int = 6) -> np.ndarray:
+@deprecated_signature(renamed={"tau": "log_t"}, keyword_only=("alpha", "log_t", "n_freq"))
+def si_hks(basis: Basis, *, alpha: float = 2.0, log_t=None, n_freq: int = 6) -> np.ndarray:
     """Scale-invariant HKS, (n, n_freq): ``|DFT_τ(Δ_τ log HKS(x, α^τ))|`` at the lowest
-    ``n_freq`` frequencies (see module docstring); the HKS keeps the constant modes."""
+    ``n_freq`` frequencies (see module docstring); the HKS keeps the constant modes.
+
+    ``log_t`` is the grid of τ = log_α t (uniform, increasing; default :func:`default_tau`)."""
     if not (np.isfinite(alpha) and alpha > 1):
         raise ValueError(f"alpha must be a finite number > 1, got {alpha}")
-    tau = default_tau(basis, alpha) if tau is None else np.asarray(tau, dtype=np.float64)
+    tau = default_tau(basis, alpha) if log_t is None else np.asarray(log_t, dtype=np.float64)
     if tau.ndim != 1 or len(tau) < 3:
-        raise ValueError("tau must be a 1-D grid of at least 3 values")
+        raise ValueError("log_t must be a 1-D grid of at least 3 values")
     step = np.diff(tau)
     if not (step[0] > 0 and np.allclose(step, step[0], rtol=1e-9, atol=0)):
-        raise ValueError("tau must be increasing and uniformly spaced (the DFT needs it)")
+        raise ValueError("log_t must be increasing and uniformly spaced (the DFT needs it)")
     n_bins = len(tau) // 2  # rfft of the len(tau) − 1 differences has ⌊(len−1)/2⌋ + 1 bins
     if int(n_freq) != n_freq or not 1 <= n_freq <= n_bins:
         raise ValueError(f"n_freq must be an integer in [1, {n_bins}], got {n_freq}")
-    h = hks(basis, times=alpha**tau, exclude_constant=False)
+    h = hks(basis, t=alpha**tau, exclude_constant=False)
     if not (h > 0).all():
         raise ValueError("the HKS vanishes at some vertex and time (a basis without zero "
                          "modes, e.g. Dirichlet, or times too large): log HKS is undefined")

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..filters import wave
 from ..spectrum.basis import Basis
 from .filter_bank import check_basis, spectral_descriptor
@@ -27,10 +28,14 @@ def _log_range(eigenvalues) -> tuple[float, float]:
     return float(np.log(pos.min())), float(np.log(pos.max()))
 
 
-def wks_energies(eigenvalues, n: int = 100, variance: float = 7.0) -> tuple[np.ndarray, float]:
-    """The default ``(energies (n,), σ)`` for these eigenvalues (see module docstring)."""
+@deprecated_signature(renamed={"n": "n_energies"}, keyword_only=("variance",))
+def wks_energies(eigenvalues, n_energies: int = 100, *,
+                 variance: float = 7.0) -> tuple[np.ndarray, float]:
+    """The default ``(energies (n_energies,), σ)`` for these eigenvalues (see module
+    docstring)."""
+    n = n_energies
     if int(n) != n or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n}")
+        raise ValueError(f"n_energies must be a positive integer, got {n}")
     if not 0 < variance < n / 4:
         raise ValueError(f"variance must be in (0, n/4) = (0, {n / 4:g}) so that the energy "
                          f"range [e_min + 2σ, e_max − 2σ] is not empty, got {variance}")
@@ -39,7 +44,8 @@ def wks_energies(eigenvalues, n: int = 100, variance: float = 7.0) -> tuple[np.n
     return np.linspace(e_min + 2 * sigma, e_max - 2 * sigma, int(n)), sigma
 
 
-def wks(basis: Basis, energies=None, n_energies: int = 100, sigma: float | None = None,
+@deprecated_signature(keyword_only=("n_energies", "sigma", "variance"))
+def wks(basis: Basis, energies=None, *, n_energies: int = 100, sigma: float | None = None,
         variance: float = 7.0) -> np.ndarray:
     """Wave kernel signature, (n, q): column j is ``WKS(·, e_j)`` (see module docstring).
 
@@ -47,7 +53,7 @@ def wks(basis: Basis, energies=None, n_energies: int = 100, sigma: float | None 
     ``variance · (log λ_k − log λ₂) / q`` (q the number of energies)."""
     e_min, e_max = _log_range(check_basis(basis).eigenvalues)
     if energies is None:
-        e, s = wks_energies(basis.eigenvalues, n_energies, variance)
+        e, s = wks_energies(basis.eigenvalues, n_energies, variance=variance)
     else:
         e = np.atleast_1d(np.asarray(energies, dtype=np.float64))
         if e.ndim != 1 or not np.isfinite(e).all():

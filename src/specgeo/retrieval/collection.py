@@ -464,7 +464,7 @@ def _point_descriptors(rec, p, state):
     if p["descriptor"] == "si_hks":
         return si_hks(rec.basis)
     if p["descriptor"] == "hks":
-        return hks(rec.basis, times=state["times"])
+        return hks(rec.basis, t=state["times"])
     raise ValueError(f"descriptor must be 'si_hks' or 'hks', got {p['descriptor']!r}")
 
 
@@ -559,7 +559,7 @@ class _BoFG:
         from ..descriptors import hks
         from .feature_graphs import hks_extrema
         t = p["feature_time"] / _lambda2(rec)
-        F = hks_extrema(rec.mesh.adjacency, hks(rec.basis, times=[t])[:, 0], p["rings"],
+        F = hks_extrema(rec.mesh.adjacency, hks(rec.basis, t=[t])[:, 0], p["rings"],
                         p["max_features"])
         return F, _point_descriptors(rec, p, state)[F]
 
