@@ -78,8 +78,8 @@ def test_localize_validation():
         localize(full, part, k=5, area=10 * full.area)
     with pytest.raises(ValueError, match="positive eigenvalues"):
         localize(full, [1.0, 2.0], k=5)
-    with pytest.raises(ValueError, match="tau"):
-        localize(full, part, k=5, tau=1e-3)
+    with pytest.raises(ValueError, match="strength"):
+        localize(full, part, k=5, strength=1e-3)
     with pytest.raises(ValueError, match="init"):
         localize(full, part, k=5, init=np.ones(3))
 

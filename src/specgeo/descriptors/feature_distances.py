@@ -78,14 +78,14 @@ def pairwise(X, Y, metric: str = "euclidean", *, n_neighbors: int | None = None,
     return out
 
 
-@deprecated_signature(renamed={"k": "n_neighbors"}, keyword_only=("n_neighbors",))
-def hks_distance(hks1, hks2, times, traces1, traces2=None, *, n_neighbors: int | None = None):
+@deprecated_signature(renamed={"k": "n_neighbors", "times": "t"}, keyword_only=("n_neighbors",))
+def hks_distance(hks1, hks2, t, traces1, traces2=None, *, n_neighbors: int | None = None):
     """Seed 001 eq. 27 between the rows of ``hks1`` (n₁, q) and ``hks2`` (n₂, q) sampled at
-    ``times`` (q,), each divided by its ``traces`` (q,) (module docstring).  Returns the
+    the heat times ``t`` (q,), each divided by its ``traces`` (q,) (module docstring).  Returns the
     (n₁, n₂) matrix, or with ``n_neighbors`` the nearest neighbours as :func:`pairwise`."""
-    t = np.asarray(times, dtype=np.float64)
+    t = np.asarray(t, dtype=np.float64)
     if t.ndim != 1 or not (t > 0).all():
-        raise ValueError("times must be a 1-D array of positive values")
+        raise ValueError("t must be a 1-D array of positive times")
     w = trapezoid_weights(np.log(t))
     q = len(t)
     tr1 = _features(np.reshape(traces1, (1, -1)), q, "traces1")[0]

@@ -45,6 +45,7 @@ import torch
 from scipy.sparse.csgraph import dijkstra
 from threadpoolctl import threadpool_limits
 
+from .._deprecation import deprecated_signature
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -100,8 +101,9 @@ def _balls(mesh: Mesh, b: np.ndarray, area: float, n: int) -> list[np.ndarray]:
     return out
 
 
+@deprecated_signature(renamed={"tau": "strength"})
 def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
-             mass: str = "lumped", tau: float | None = None, area_weight: float = 1.0,
+             mass: str = "lumped", strength: float | None = None, area_weight: float = 1.0,
              smooth: float = 1e-3, n_balls: int = 32, modes: int = 20, steps: int = 60,
              lr: float = 0.02, init=None, method: str = "auto") -> LocalizationResult:
     """Find the region of ``full`` whose Dirichlet spectrum matches ``part`` (module
@@ -115,7 +117,8 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
     k : number of eigenvalues matched.
     area : the part's area (default: the part mesh's, or the Weyl estimate from μ).
     mass : ``"lumped"`` (default) or ``"fem"``, for both shapes.
-    tau : potential height (default 100·μ_k).
+    strength : potential height τ (default 100·μ_k), as in
+        :func:`~specgeo.operators.hamiltonian`.
     area_weight, smooth : regularizer weights (module docstring).
     n_balls, modes : the candidate regions: geodesic balls around ``n_balls``
         farthest-point seeds and the two level sets of each of the first ``modes``
@@ -137,9 +140,9 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
         area = weyl_invariants(mu, "dirichlet").area if area is None else area
     if not (np.isfinite(area) and 0 < area < full.area):
         raise ValueError(f"the part's area must lie in (0, {full.area:.4g}), got {area}")
-    tau = 100 * float(mu[-1]) if tau is None else float(tau)
+    tau = 100 * float(mu[-1]) if strength is None else float(strength)
     if not (np.isfinite(tau) and tau > mu[-1]):
-        raise ValueError(f"tau must exceed the largest target eigenvalue {mu[-1]:.4g}")
+        raise ValueError(f"strength must exceed the largest target eigenvalue {mu[-1]:.4g}")
     for name, val in (("n_balls", n_balls), ("modes", modes)):
         if not (isinstance(val, (int, np.integer)) and val >= 1):
             raise ValueError(f"{name} must be a positive integer, got {val!r}")
