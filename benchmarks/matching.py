@@ -21,7 +21,7 @@ returning ``(source mesh, target mesh, truth indices, target symmetry or None)``
 others, and the runner takes it as it is.
 
 specgeo: ``eigenbasis(cotan_laplacian(m), 100)`` per shape, then
-``match(bs, bt, "zoomout", source_mesh=…, target_mesh=…)`` with every default (unit-area
+``match(bs, bt, method="zoomout", source_mesh=…, target_mesh=…)`` with every default (unit-area
 bases, WKS fit with the orientation term, the better of one-sided and bijective ZoomOut on
 1 000 farthest-point samples, k 20 → 100).  pyFM: ``TriMesh(v, f).process(k=200,
 intrinsic=False)``, ``FunctionalMapping(target, source)``, ``preprocess()``, ``fit()``,
@@ -159,7 +159,7 @@ EXACT_GEODESICS = {"faust 10→13 remeshed target"}
 def run_specgeo(ms, mt):
     t0 = time.perf_counter()
     bs, bt = (eigenbasis(cotan_laplacian(m), 100) for m in (ms, mt))
-    r = match(bs, bt, "zoomout", source_mesh=ms, target_mesh=mt)
+    r = match(bs, bt, method="zoomout", source_mesh=ms, target_mesh=mt)
     return r.pointmap.indices, time.perf_counter() - t0, r.info
 
 

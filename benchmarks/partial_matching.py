@@ -128,7 +128,7 @@ def run_pair(name, part, full, truths, regions, samples, sym=None):
     s = 1 / np.sqrt(full.area)
     bases = [sg.eigenbasis(sg.cotan_laplacian(sg.Mesh(m.vertices * s, m.faces)), 100)
              for m in (part, full)]
-    plain = match(bases[0], bases[1], "zoomout", 100)
+    plain = match(bases[0], bases[1], method="zoomout", k=100)
     row["full_seconds"] = time.perf_counter() - t0
     for method, pm in (("partial", res.pointmap), ("full", plain.pointmap)):
         errs = [errors(t[x], pm.indices[x]) for t in truths]

@@ -91,7 +91,7 @@ def quality(a):
         idx = build_index(folder, out, "shapedna", k=100)
         print(f"indexed {len(idx.names)} shapes in {time.perf_counter() - t0:.1f} s")
         csv_path = Path(folder) / "labels.csv"
-        table = _evaluate(idx, csv_path, labels_for(idx.names, csv_path, "category"),
+        table = _evaluate(idx, csv_path, labels_for(idx.names, csv_path, field="category"),
                           f"generated-{a.size}")
     Path(f"benchmarks/retrieval_quality_{a.size}.json").write_text(json.dumps(table, indent=1))
 

@@ -57,7 +57,7 @@ with threadpool_limits(1, user_api="blas"):
         print(f"  {name}: Procrustes distance to T {dist:.3f}")
         bs = eigenbasis(cotan_laplacian(src), 60)
         for method in ("wks", "fmap", "icp", "zoomout"):
-            m = match(bs, bt, method, k=60)
+            m = match(bs, bt, method=method, k=60)
             err = evaluation.geodesic_errors(T, m.pointmap, truth, samples, geodesic="heat")
             print(f"    {method:8s} mean geodesic error {err.mean():.4f} "
                   f"(hit rate at 0.05: {(err < 0.05).mean():.0%})")

@@ -25,7 +25,7 @@ def test_zoomout_recovers_an_exact_isometry(tubes):
     Y = rigid_motion(sg.Mesh(X.vertices[perm], np.argsort(perm)[X.faces]), seed=1)
     by = sg.eigenbasis(sg.cotan_laplacian(Y), 50)
     truth = PointMap(np.argsort(perm), Y.n_vertices)            # X vertex i ↦ its index in Y
-    r = match(bases[0], by, "zoomout", k=50, k_init=12)
+    r = match(bases[0], by, method="zoomout", k=50, k_init=12)
     err = ev.geodesic_errors(Y, r.pointmap, truth, np.arange(0, X.n_vertices, 7))
     assert err.mean() < 0.01                                    # the requirement
     assert ev.hit_rate(err) == 1.0
@@ -39,7 +39,7 @@ def test_methods_rank_as_expected_on_a_bent_pose(tubes):
     x = np.arange(0, poses[0].n_vertices, 5)
     mean = {}
     for method in ("wks", "fmap", "zoomout"):
-        r = match(bases[0], bases[1], method, k=50, k_init=12)
+        r = match(bases[0], bases[1], method=method, k=50, k_init=12)
         mean[method] = ev.geodesic_errors(poses[1], r.pointmap, truth, x, geodesic="heat").mean()
     assert mean["zoomout"] < 0.03
     assert mean["zoomout"] < mean["fmap"] and mean["zoomout"] < mean["wks"]
@@ -86,8 +86,8 @@ def test_eigenfunction_errors_and_map_quality(tubes):
 def test_bad_input(tubes):
     poses, bases = tubes
     with pytest.raises(ValueError, match="k = 500"):
-        match(bases[0], bases[1], "zoomout", k=500)
+        match(bases[0], bases[1], method="zoomout", k=500)
     with pytest.raises(ValueError, match="landmark"):
-        match(bases[0], bases[1], "hkc", landmarks=[[0, 10 ** 6], [1, 1], [2, 2]])
+        match(bases[0], bases[1], method="hkc", landmarks=[[0, 10 ** 6], [1, 1], [2, 2]])
     with pytest.raises(ValueError, match="method"):
-        match(bases[0], bases[1], "magic")
+        match(bases[0], bases[1], method="magic")

@@ -31,11 +31,11 @@ def maps(pair):
         Xs, Ys = scaled(X, s), scaled(Y, s)
         bx, by = (sg.eigenbasis(sg.cotan_laplacian(m), 40) for m in (Xs, Ys))
         for method in ("wks", "fmap", "icp", "zoomout"):
-            r = match(bx, by, method, k=40, source_mesh=Xs, target_mesh=Ys)
+            r = match(bx, by, method=method, k=40, source_mesh=Xs, target_mesh=Ys)
             out[s, method] = r.pointmap
         # the same pipeline from the hkc landmarks
         lm = np.array([[0, 0], [100, 100], [300, 300], [500, 500]])
-        out[s, "hkc"] = match(bx, by, "hkc", k=40, landmarks=lm).pointmap
+        out[s, "hkc"] = match(bx, by, method="hkc", k=40, landmarks=lm).pointmap
     return out
 
 
@@ -88,7 +88,7 @@ def test_remeshed_copy_gives_nearly_the_same_map(pair, maps):
     assert np.allclose(Ysub.vertices[:Y.n_vertices], 1e3 * Y.vertices)
     bx = sg.eigenbasis(sg.cotan_laplacian(X), 50)
     bs = sg.eigenbasis(sg.cotan_laplacian(Ysub), 50)
-    T = match(bx, bs, "zoomout", k=50, source_mesh=X, target_mesh=Ysub).pointmap
+    T = match(bx, bs, method="zoomout", k=50, source_mesh=X, target_mesh=Ysub).pointmap
     x = np.arange(0, X.n_vertices, 6)
     err = ev.geodesic_errors(Ysub, T, PointMap(np.arange(X.n_vertices), Ysub.n_vertices), x,
                              geodesic="heat")

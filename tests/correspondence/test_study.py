@@ -82,7 +82,7 @@ def test_pair_scores_are_the_dense_pipeline_and_evaluation(poses):
     for kind in ("hks", "wks"):
         hr, _, predicted, ranks = pair_scores(bs, bt, truth, kind, 30, samples,
                                               _GeodesicRows(tgt, "heat"))
-        dense = match(bs, bt, kind, k=30)
+        dense = match(bs, bt, method=kind, k=30)
         assert np.array_equal(predicted, dense.pointmap.indices[samples])
         ref = match_ranks(dense.source_features, dense.target_features, truth, samples,
                           metric=lambda a, b: dense.metric(a, b))

@@ -19,11 +19,11 @@ def test_csv(tmp_path):
     f.write_text("file,label,category\na/x.off,one,null\ny.off,two,noise\nz,three,holes\n")
     names = ["a/x.off", "b/y.off", "z.ply"]          # by relative path, file name, stem
     assert labels_for(names, f) == ["one", "two", "three"]
-    assert labels_for(names, f, "category") == ["null", "noise", "holes"]
+    assert labels_for(names, f, field="category") == ["null", "noise", "holes"]
     with pytest.raises(ValueError, match="no row"):
         labels_for(["w.off"], f)
     with pytest.raises(ValueError, match="no column"):
-        labels_for(names, f, "pose")
+        labels_for(names, f, field="pose")
     bad = tmp_path / "bad.csv"
     bad.write_text("name,class\nx,1\n")
     with pytest.raises(ValueError, match="'file' and 'label'"):

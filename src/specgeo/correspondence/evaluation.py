@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.distance import cdist
 
+from .._deprecation import deprecated_signature
 from ..errors import InputError
 from .maps import PointMap
 
@@ -150,7 +151,8 @@ def edge_stretch(source_mesh, target_mesh, T: PointMap) -> float:
     return float(np.median(dy * scale / dx))
 
 
-def region_iou(membership, truth, weights=None, threshold: float = 0.5) -> float:
+@deprecated_signature(keyword_only=("threshold",))
+def region_iou(membership, truth, weights=None, *, threshold: float = 0.5) -> float:
     """Intersection over union of ``membership > threshold`` and the boolean ``truth``,
     each vertex counted with ``weights`` (e.g. vertex areas; default 1)."""
     a = np.asarray(membership, dtype=np.float64) > threshold

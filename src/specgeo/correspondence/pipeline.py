@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..spectrum.basis import Basis
 from .fmap import FunctionalMapEnergy
 from .maps import FunctionalMap, PointMap, nearest_rows
@@ -110,7 +111,8 @@ def _check_mesh(mesh, basis: Basis, name: str):
         raise ValueError(f"the {name} mesh has {mesh.n_vertices} vertices, its basis {basis.n}")
 
 
-def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None = None, *,
+@deprecated_signature(keyword_only=("method", "k"))
+def match(source: Basis, target: Basis, *, method: str = "zoomout", k: int | None = None,
           k_init: int = 20, landmarks=None, n_descriptors: int = 100, descriptor: str = "wks",
           commutativity_weight: float = 1.0, zoomout_step: int = 1,
           hkc_time: float | None = None, source_mesh=None, target_mesh=None,

@@ -139,7 +139,7 @@ def pair_scores(source, target, truth: PointMap, kind: str, n_eig: int, samples,
     """``(hit rate at 0.25, CMC at 1 %, predicted targets, ranks)`` of the [Study] matching
     by ``kind`` with ``n_eig`` eigenfunctions, at the source vertices ``samples``.
 
-    The predicted targets are those of ``pipeline.match(source, target, kind, k=n_eig)`` at
+    The predicted targets are those of ``pipeline.match(source, target, method=kind, k=n_eig)`` at
     the samples and the ranks those of ``evaluation.match_ranks``: both come from one row of
     feature distances per sample (``rows`` a :class:`_GeodesicRows` of the target)."""
     fs, ft, metric = descriptor_features(source, target, kind, n_eig, n_descriptors)

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..mesh.core import Mesh
 
 BOUNDARIES = ("dirichlet", "neumann", "closed")
@@ -94,7 +95,8 @@ def _result(coef, boundary, k, window) -> HeardInvariants:
                            k, window)
 
 
-def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", window=(10.0, 50.0),
+@deprecated_signature(keyword_only=("window", "n_times"))
+def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", *, window=(10.0, 50.0),
                           n_times: int = 40) -> HeardInvariants:
     """Area, boundary length, heat-trace constant and χ from the first k eigenvalues.
 
@@ -128,7 +130,8 @@ def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", window=(10.0
     return _result(coef, boundary, len(lam), (t[0], t[-1]))
 
 
-def hear(mesh: Mesh, k: int = 200, boundary: str | None = None,
+@deprecated_signature(keyword_only=("boundary", "mass"))
+def hear(mesh: Mesh, k: int = 200, *, boundary: str | None = None,
          mass: str = "average") -> HeardInvariants:
     """Area, perimeter and χ of a triangle mesh from its first ``k`` eigenvalues.
 
@@ -176,7 +179,8 @@ def weyl_invariants(eigenvalues, boundary: str = "dirichlet") -> HeardInvariants
     return _result(coef, boundary, len(lam), (float(x[0]), float(x[-1])))
 
 
-def eigenvalues_needed(eigenvalues, estimate, ok, ks=None) -> int | None:
+@deprecated_signature(keyword_only=("ks",))
+def eigenvalues_needed(eigenvalues, estimate, ok, *, ks=None) -> int | None:
     """The smallest k such that ``ok(estimate(eigenvalues[:k']))`` holds for every tested
     k' ≥ k (``ks``: the tested truncations, default 10, 20, … up to all); None if never."""
     lam = np.asarray(eigenvalues, dtype=np.float64).ravel()

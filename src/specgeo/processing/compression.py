@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
+from .._deprecation import deprecated_signature
 from ..errors import CompressedFormatError, MeshError
 from ..io_safety import atomic_write
 from ..linalg import factorize
@@ -86,7 +87,8 @@ def _canonical(vectors: np.ndarray) -> np.ndarray:
     return vectors @ Q
 
 
-def combinatorial_basis(mesh: Mesh, k: int, method: str = "auto") -> Basis:
+@deprecated_signature(keyword_only=("method",))
+def combinatorial_basis(mesh: Mesh, k: int, *, method: str = "auto") -> Basis:
     """The first k eigenpairs of the combinatorial Laplacian ``D − A`` of the mesh
     connectivity, reproducible (canonical inside clusters of equal eigenvalues, so the
     eigensolver ``method`` of :func:`~specgeo.spectrum.eigenbasis` does not matter)."""
@@ -230,7 +232,8 @@ def _inflate(block: bytes, size: int, source) -> bytes:
     return out
 
 
-def decode(data: bytes, source="<bytes>", max_memory: int = MAX_MEMORY) -> Mesh:
+@deprecated_signature(keyword_only=("source", "max_memory"))
+def decode(data: bytes, *, source="<bytes>", max_memory: int = MAX_MEMORY) -> Mesh:
     """The Mesh encoded in ``data`` (basis rebuilt from the connectivity).
 
     Hostile input is refused before any allocation it controls: the magic, version and
@@ -299,7 +302,8 @@ def compress(mesh: Mesh, path, k: int, bits: int = 8, basis: Basis | None = None
     return len(data)
 
 
-def decompress(path, max_memory: int = MAX_MEMORY) -> Mesh:
+@deprecated_signature(keyword_only=("max_memory",))
+def decompress(path, *, max_memory: int = MAX_MEMORY) -> Mesh:
     """Read a file written by :func:`compress` (raises :class:`CompressedFormatError`;
     ``max_memory`` as in :func:`decode`)."""
     path = Path(path)
@@ -385,7 +389,8 @@ def farthest_points(vertices, count: int, start: int = 0) -> np.ndarray:
     return np.array(idx)
 
 
-def highpass_quantization(mesh: Mesh, bits: int, anchors: int = 16) -> tuple[np.ndarray, float]:
+@deprecated_signature(keyword_only=("anchors",))
+def highpass_quantization(mesh: Mesh, bits: int, *, anchors: int = 16) -> tuple[np.ndarray, float]:
     """Quantize the differential coordinates ``δ = L_u X`` to b bits (per-axis grid over
     their range), store ``anchors`` farthest-point anchor vertices at b bits too, and decode
     by least squares ``(L_uᵀL_u + I_Aᵀ I_A) X = L_uᵀ δ_q + I_Aᵀ X_A``.

@@ -30,6 +30,7 @@ import heapq
 import numpy as np
 import scipy.linalg as sla
 
+from .._deprecation import deprecated_signature
 from ..mesh.core import Mesh
 from ..operators.cotangent import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -264,8 +265,9 @@ def spectral_decimate(mesh: Mesh, target_vertices, k: int = 20):
 
 
 # ------------------------------------------------------------------------ measurement
+@deprecated_signature(keyword_only=("mass",))
 def spectrum_change(fine: Mesh, coarse: Mesh, mapping, k: int = 20,
-                    mass: str = "fem") -> dict:
+                    *, mass: str = "fem") -> dict:
     """How the first ``k`` non-zero eigenpairs move from ``fine`` to ``coarse``.
 
     Returns ``{"fine": λ (k,), "coarse": λ (k,), "relative_error": |λ_c − λ_f|/λ_f (k,),

@@ -172,7 +172,8 @@ def intrinsic_symmetry(mesh_or_basis, k_search: int = 8, *, k: int = 60, check: 
     return best[1]
 
 
-def mirror_consensus(meshes, axis: int = 0, iterations: int = 10,
+@deprecated_signature(keyword_only=("axis", "iterations", "candidates"))
+def mirror_consensus(meshes, *, axis: int = 0, iterations: int = 10,
                      candidates: int = 3) -> np.ndarray:
     """The extrinsic left–right map shared by registrations of one template (FAUST-like data
     that ship no symmetry map): a reference for evaluating :func:`intrinsic_symmetry`.

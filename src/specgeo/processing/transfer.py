@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..mesh.core import Mesh
 from ..spectrum import Basis
 from ._common import basis_of, check_k, coordinates
@@ -56,7 +57,8 @@ def detail_coating(base: Mesh, detail: Mesh, k: int = 50, basis: Basis | None = 
     return band_exchange(base, detail, k, basis_of(base, check_k(k), basis))
 
 
-def band_distance(a, b, k: int, basis: Basis, high: bool = False) -> float:
+@deprecated_signature(keyword_only=("high",))
+def band_distance(a, b, k: int, basis: Basis, *, high: bool = False) -> float:
     """RMS distance ``‖P_k (X_a − X_b)‖_B / √A`` between the low bands of two shapes (or
     between their high bands ``(I − P_k)`` with ``high=True``) in ``basis`` (a length)."""
     basis = basis_of(a, check_k(k), basis)

@@ -16,6 +16,8 @@ import csv
 import re
 from pathlib import Path
 
+from .._deprecation import deprecated_signature
+
 
 def label_from_name(path) -> str:
     """The default class label of a mesh file (see the module docstring)."""
@@ -54,7 +56,8 @@ def lookup(table: dict, relpath: str) -> dict | None:
     return None
 
 
-def labels_for(relpaths, csv_path=None, field: str = "label") -> list[str]:
+@deprecated_signature(keyword_only=("field",))
+def labels_for(relpaths, csv_path=None, *, field: str = "label") -> list[str]:
     """The labels (or another column ``field``) of the given shapes; without ``csv_path``
     the default file-name rule.  A shape missing from the CSV raises ``ValueError``."""
     if csv_path is None:
