@@ -19,6 +19,7 @@ import numpy as np
 from pygeodesic.geodesic import PyGeodesicAlgorithmExact
 
 from specgeo import Mesh, cotan_laplacian, eigenbasis, read_mesh
+from specgeo.correspondence import PointMap
 from specgeo.processing import intrinsic_symmetry
 from specgeo.processing.symmetry import mirror_consensus
 from specgeo.viz.compare import render_map_transfer
@@ -46,7 +47,7 @@ for name in names[:count]:
     if name == "tr_reg_000":
         v = mesh.vertices
         up = Mesh(np.column_stack([v[:, 0], -v[:, 2], v[:, 1]]), mesh.faces)
-        render_map_transfer(up, up, s.map, out / "symmetry_map.png", view=(10, -90),
+        render_map_transfer(up, up, PointMap(s.map, up.n_vertices), out / "symmetry_map.png", view=(10, -90),
                             function=np.sin(12 * v[:, 0]) + v[:, 1],
                             labels=("a function f", "f ∘ T (T the detected symmetry)"),
                             size=(260, 340))

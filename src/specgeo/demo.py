@@ -119,14 +119,14 @@ def _matching_demo(out: Path, say) -> dict:
         "normalized geodesic error on every 10th vertex")
     rows = {}
     for method in ("wks", "fmap", "zoomout"):
-        r = match(bases[0], bases[1], method, k=60)
+        r = match(bases[0], bases[1], method=method, k=60)
         err = evaluation.geodesic_errors(bent, r.pointmap, truth, samples)
         rows[method] = {"mean_geodesic_error": float(err.mean()),
                         "hit_rate": evaluation.hit_rate(err), "seconds": r.seconds}
         say(f"  {method:8s} mean error {err.mean():.4f}   hit rate (0.25) "
             f"{evaluation.hit_rate(err):.3f}   {r.seconds:.2f} s")
     png = out / "tube_zoomout_map.png"
-    render_map(rest, bent, r.pointmap.indices, png, views=[TOP],
+    render_map(rest, bent, r.pointmap, png, views=[TOP],
                title="ZoomOut: colours carried from the rest pose to the bent pose")
     say(f"  → {png.name}")
     return {"methods": rows, "pictures": [str(png)]}

@@ -6,7 +6,10 @@ import pytest
 from matplotlib.image import imread
 
 from specgeo import Mesh
+from specgeo.correspondence import PointMap
 from specgeo.datasets import icosphere, sphere_eigenvalues
+from specgeo.errors import InputError
+from specgeo.viz import pushed_values, render_map, transferred_colors
 from specgeo.viz.compare import map_texture, render_comparison, render_map_transfer
 from specgeo.viz.curves import plot_cumulative_error, plot_curves, plot_rate_distortion, plot_weyl
 
@@ -77,15 +80,39 @@ def test_side_by_side_comparison(tmp_path):
 
 def test_map_transfer_picture(tmp_path):
     m = icosphere(2)
-    mirror = np.arange(m.n_vertices)[::-1]            # any permutation is a valid map
+    n = m.n_vertices
     p = tmp_path / "map.png"
-    render_map_transfer(m, m, np.arange(m.n_vertices), p, size=(120, 120))
+    render_map_transfer(m, m, PointMap.identity(n), p, size=(120, 120))
     img = imread(p)
     # the identity map: both panels show the same picture
     np.testing.assert_allclose(img[30:, :120], img[30:, 120:], atol=1e-6)
-    render_map_transfer(m, m, mirror, p, size=(120, 120))
-    img = imread(p)
-    assert np.abs(img[30:, :120] - img[30:, 120:]).max() > 0.2
-    assert map_texture(m).shape == (m.n_vertices,)
-    with pytest.raises(ValueError, match="point_map"):
+    perm = np.random.default_rng(0).permutation(n)     # any permutation is a valid map
+    render_map_transfer(m, m, PointMap(perm, n), p, size=(120, 120))
+    pushed = imread(p)
+    assert np.abs(pushed[30:, :120] - pushed[30:, 120:]).max() > 0.2
+    # a plain array keeps the old direction target → source for one release: the inverse
+    # permutation as an array draws the same picture as the PointMap source → target
+    inverse = np.argsort(perm)
+    with pytest.warns(DeprecationWarning, match="target → source"):
+        render_map_transfer(m, m, inverse, p, size=(120, 120))
+    np.testing.assert_array_equal(imread(p), pushed)
+    assert map_texture(m).shape == (n,)
+    with pytest.raises(InputError, match="point_map"), pytest.warns(DeprecationWarning):
         render_map_transfer(m, m, np.zeros(3, int))
+    with pytest.raises(InputError, match="per source vertex"):
+        render_map_transfer(m, m, PointMap(np.zeros(3, int), n))
+    with pytest.raises(InputError, match="goes to"):
+        render_map_transfer(m, m, PointMap(np.zeros(n, int), n + 1))
+
+
+def test_map_pictures_take_one_direction():
+    """render_map and render_map_transfer read a PointMap the same way, source → target."""
+    src, tgt = icosphere(1), icosphere(2)
+    T = PointMap(np.arange(src.n_vertices) * 2 % tgt.n_vertices, tgt.n_vertices)
+    f = np.arange(src.n_vertices, dtype=float)
+    g = pushed_values(f, T, tgt)
+    assert np.array_equal(g[T.indices], f)             # the mapped-onto vertices get f
+    np.testing.assert_array_equal(transferred_colors(np.c_[f, f, f], T, tgt)[:, 0], g)
+    with pytest.warns(DeprecationWarning, match="source_to_target"):
+        transferred_colors(np.c_[f, f, f], target_mesh=tgt, source_to_target=T)
+    assert render_map(src, tgt, T, size=(80, 80)) is not None

@@ -9,10 +9,11 @@ from .compare import map_texture, render_comparison, render_map_transfer
 from .curves import plot_cumulative_error, plot_curves, plot_rate_distortion, plot_weyl
 from .html import html_viewer
 from .plots import plot_spectrum
-from .render import (AUTO_VIEWS, is_planar, position_colors, render, render_gallery,
-                     render_map, transferred_colors)
+from .render import (AUTO_VIEWS, is_planar, map_indices, position_colors, pushed_values, render,
+                     render_gallery, render_map, transferred_colors)
 
 __all__ = ["render", "render_gallery", "render_map", "position_colors", "transferred_colors",
+           "map_indices", "pushed_values",
            "plot_spectrum", "is_planar", "AUTO_VIEWS", "render_comparison", "render_map_transfer",
            "map_texture", "plot_curves", "plot_weyl", "plot_rate_distortion",
            "plot_cumulative_error", "html_viewer"]

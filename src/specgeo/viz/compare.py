@@ -6,14 +6,17 @@ are composed on one headless Figure.  Each panel is framed on its own mesh.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..io_safety import atomic_path
-from .render import AUTO_VIEWS, TOP_VIEW, is_planar, render
+from .render import AUTO_VIEWS, TOP_VIEW, is_planar, pushed_values, render
 
 __all__ = ["render_comparison", "render_map_transfer", "map_texture"]
 
@@ -73,7 +76,8 @@ def render_comparison(meshes, path=None, *, labels=None, values=None, view=None,
     return fig
 
 
-def map_texture(mesh, frequency: float = 2.0) -> np.ndarray:
+@deprecated_signature(keyword_only=("frequency",))
+def map_texture(mesh, *, frequency: float = 2.0) -> np.ndarray:
     """A smooth per-vertex pattern that makes a vertex map visible: the sum over the three
     axes of ``sin(2π f (x_c − min_c) / extent_c)``."""
     v = np.asarray(mesh.vertices, float)
@@ -81,19 +85,57 @@ def map_texture(mesh, frequency: float = 2.0) -> np.ndarray:
     return np.sin(2 * np.pi * frequency * (v - v.min(axis=0)) / ext).sum(axis=1)
 
 
-def render_map_transfer(source, target, point_map, path=None, *, function=None, view=None,
-                        size=(320, 320), cmap="viridis", labels=("source", "target"),
-                        title=None, dpi=100) -> Figure:
-    """A function on ``source`` and its transfer to ``target`` through a vertex map
-    (``point_map[i]`` = the source vertex of target vertex i), side by side, one colour
-    range.  ``function`` defaults to :func:`map_texture` of the source."""
+@deprecated_signature(renamed={"source": "source_mesh", "target": "target_mesh",
+                               "point_map": "pointmap"})
+def render_map_transfer(source_mesh, target_mesh, pointmap, path=None, *, function=None,
+                        view=None, size=(320, 320), cmap="viridis",
+                        labels=("source", "target"), title=None, dpi=100) -> Figure:
+    """A function on the source and its transfer to the target through a vertex map, side
+    by side, one colour range.
+
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+        The two shapes.
+    pointmap : PointMap
+        The map **source → target**, as :func:`render_map` takes it (e.g.
+        ``match(source, target).pointmap``); the function is carried by
+        :func:`~specgeo.viz.render.pushed_values` (``f ∘ T⁻¹`` for a bijection).  A plain
+        index array is still read in the old direction, ``pointmap[i]`` = the source vertex
+        of target vertex i (``f[pointmap]``), with a ``DeprecationWarning``; from the next
+        release it will mean source → target like a PointMap.
+    path : str or Path, optional
+        PNG to write.
+    function : (n_source,) array, optional
+        Default :func:`map_texture` of the source.
+    view, size, cmap, labels, title, dpi
+        As for :func:`render_comparison`.
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    InputError
+        If the function or the map does not fit the meshes.
+    """
+    source, target = source_mesh, target_mesh
     f = map_texture(source) if function is None else np.asarray(function, float)
     if f.shape != (source.n_vertices,):
-        raise ValueError(f"function must have one value per source vertex ({source.n_vertices})")
-    pm = np.asarray(point_map)
-    if pm.shape != (target.n_vertices,) or pm.dtype.kind not in "iu":
-        raise ValueError(f"point_map must be ({target.n_vertices},) source vertex indices")
-    if len(pm) and (pm.min() < 0 or pm.max() >= source.n_vertices):
-        raise ValueError(f"point_map has indices outside [0, {source.n_vertices})")
-    return render_comparison([source, target], path, labels=labels, values=[f, f[pm]],
+        raise InputError(f"function must have one value per source vertex ({source.n_vertices})")
+    if hasattr(pointmap, "indices"):
+        g = pushed_values(f, pointmap, target)
+    else:
+        warnings.warn("render_map_transfer: a plain index array is read as the old map "
+                      "target → source; pass a PointMap source → target (plain arrays will "
+                      "mean source → target, as in render_map, from the next release)",
+                      DeprecationWarning, stacklevel=3)
+        pm = np.asarray(pointmap)
+        if pm.shape != (target.n_vertices,) or pm.dtype.kind not in "iu":
+            raise InputError(f"point_map must be ({target.n_vertices},) source vertex indices")
+        if len(pm) and (pm.min() < 0 or pm.max() >= source.n_vertices):
+            raise InputError(f"point_map has indices outside [0, {source.n_vertices})")
+        g = f[pm]
+    return render_comparison([source, target], path, labels=labels, values=[f, g],
                              view=view, size=size, cmap=cmap, title=title, dpi=dpi)

@@ -24,6 +24,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
+from .._deprecation import deprecated_signature
 from ..errors import InputError
 from ..io_safety import atomic_path
 
@@ -349,30 +350,68 @@ def position_colors(mesh) -> np.ndarray:
     return 0.1 + 0.8 * (v - lo) / np.where(hi > lo, hi - lo, 1.0)
 
 
-def transferred_colors(source_colors, source_to_target, target_mesh) -> np.ndarray:
-    """Colours of the target vertices through a map source → target: each target vertex
-    gets the mean colour of the source vertices mapped onto it, and a vertex that nothing
-    maps to takes the colour of the nearest target vertex that has one."""
-    idx = np.asarray(source_to_target, dtype=np.int64)
+def map_indices(pointmap, n_source: int, n_target: int) -> np.ndarray:
+    """The target vertex of each source vertex of a map **source → target**, checked.
+
+    ``pointmap`` is a :class:`~specgeo.correspondence.PointMap` (as
+    ``match(source, target).pointmap``) or an array with ``pointmap[i]`` = the target vertex
+    of source vertex i.
+
+    Raises
+    ------
+    InputError
+        If the map does not have one index in ``[0, n_target)`` per source vertex.
+    """
+    if hasattr(pointmap, "n_target") and pointmap.n_target != n_target:
+        raise InputError(f"the point map goes to {pointmap.n_target} vertices, the target "
+                         f"mesh has {n_target}")
+    idx = np.asarray(getattr(pointmap, "indices", pointmap))
+    if idx.shape != (n_source,) or (idx.size and idx.dtype.kind not in "iu"):
+        raise InputError(f"need one integer target index per source vertex ({n_source}), "
+                         f"got shape {idx.shape}")
+    idx = idx.astype(np.int64)
+    if idx.size and (idx.min() < 0 or idx.max() >= n_target):
+        raise InputError(f"need one target index in [0, {n_target}) per source vertex")
+    return idx
+
+
+def pushed_values(values, pointmap, target_mesh) -> np.ndarray:
+    """Per-vertex values (n_source,) or (n_source, c) carried to the target through a map
+    source → target: each target vertex gets the mean of the source vertices mapped onto
+    it, and a vertex that nothing maps to takes the value of the nearest target vertex that
+    has one (``f ∘ T⁻¹`` for a bijection T)."""
+    vals = np.asarray(values, dtype=np.float64)
     n = len(target_mesh.vertices)
-    if idx.shape != (len(source_colors),) or (idx.size and (idx.min() < 0 or idx.max() >= n)):
-        raise ValueError(f"need one target index in [0, {n}) per source vertex")
+    idx = map_indices(pointmap, len(vals), n)
+    cols = vals.reshape(len(vals), -1)
     count = np.bincount(idx, minlength=n)
-    out = np.stack([np.bincount(idx, source_colors[:, c], minlength=n) for c in range(3)], 1)
+    out = np.stack([np.bincount(idx, cols[:, c], minlength=n) for c in range(cols.shape[1])], 1)
     hit = count > 0
     out[hit] /= count[hit, None]
     if not hit.all():
         v = np.asarray(target_mesh.vertices)
         _, near = cKDTree(v[hit]).query(v[~hit])
         out[~hit] = out[hit][near]
-    return out
+    return out.reshape((n,) + vals.shape[1:])
 
 
-def render_map(source_mesh, target_mesh, source_to_target, path=None, *, views="auto",
+@deprecated_signature(renamed={"source_to_target": "pointmap"})
+def transferred_colors(source_colors, pointmap, target_mesh) -> np.ndarray:
+    """Colours of the target vertices through a map source → target (a PointMap or an
+    index array, :func:`map_indices`): :func:`pushed_values` of the (n_source, 3) colours."""
+    return pushed_values(source_colors, pointmap, target_mesh)
+
+
+@deprecated_signature(renamed={"source_to_target": "pointmap"})
+def render_map(source_mesh, target_mesh, pointmap, path=None, *, views="auto",
                title=None, size=None, dpi=100) -> Figure:
     """A correspondence as transferred colours: the source coloured by position
     (:func:`position_colors`) beside the target coloured through the map
-    (:func:`transferred_colors`); one view each."""
+    (:func:`transferred_colors`); one view each.
+
+    ``pointmap`` goes **source → target**: a :class:`~specgeo.correspondence.PointMap` (as
+    ``match(source, target).pointmap``) or an array, ``pointmap[i]`` = the target vertex of
+    source vertex i (:func:`map_indices`)."""
     col = position_colors(source_mesh)
     views_s, views_t = _resolve_views(source_mesh, views), _resolve_views(target_mesh, views)
     W, H = _auto_size(source_mesh, views_s[:1], size, 400)
@@ -381,7 +420,7 @@ def render_map(source_mesh, target_mesh, source_to_target, path=None, *, views="
     fig = Figure(figsize=(FW / dpi, FH / dpi), dpi=dpi)
     FigureCanvasAgg(fig)
     pairs = ((source_mesh, col, views_s[0]),
-             (target_mesh, transferred_colors(col, source_to_target, target_mesh), views_t[0]))
+             (target_mesh, transferred_colors(col, pointmap, target_mesh), views_t[0]))
     for i, (mesh, c, view) in enumerate(pairs):
         ax = fig.add_axes((i * W / FW, 0, W / FW, H / FH))
         ax.imshow(_view_image(mesh, None, False, view, W, H, None, None, True, False, c),
