@@ -33,7 +33,7 @@ def run(*args):
 def test_match_writes_the_map_and_the_metrics(pair, tmp_path):
     out = tmp_path / "map.txt"
     code, text = run("match", *pair, "--gt", "identity", "--out", out, "-k", 40, "--k-init", 12,
-                     "--samples", 100, "--json", "--render", tmp_path / "pics")
+                     "--samples", 100, "--json", "--render", tmp_path / "map.png")
     assert code == 0, text
     obj = json.loads(text)
     for key in ("mean_geodesic_error", "median_geodesic_error", "hit_rate", "cmc", "seconds",
@@ -44,7 +44,18 @@ def test_match_writes_the_map_and_the_metrics(pair, tmp_path):
     m = np.loadtxt(out, dtype=np.int64)
     assert m.shape == (N,) and m.min() >= 0 and m.max() < N
     assert obj["mean_geodesic_error"] < 0.03 and obj["hit_rate"] > 0.95
-    assert all(p.endswith(".png") for p in obj["render"])
+    assert obj["render"] == str(tmp_path / "map.png") and (tmp_path / "map.png").stat().st_size
+
+
+def test_render_folder_form_still_works_with_a_deprecation_line(pair, tmp_path):
+    res = CliRunner().invoke(main, [str(a) for a in ("match", *pair, "--out", tmp_path / "m.txt",
+                                                     "-k", 20, "--k-init", 10, "--json",
+                                                     "--render", tmp_path / "pics")])
+    assert res.exit_code == 0, res.output
+    assert "deprecated" in res.stderr
+    pictures = json.loads(res.stdout)["render"]
+    assert len(pictures) == 1 and pictures[0].startswith(str(tmp_path / "pics"))
+    assert pictures[0].endswith("tube_0_to_tube_1_zoomout.png")
 
 
 def test_a_scaled_copy_gives_the_same_map_and_a_mirrored_truth_is_a_flip(pair, tmp_path):
@@ -105,7 +116,7 @@ def test_bad_input(pair, tmp_path, make, message):
 
 def test_study_writes_tables_and_plots(pair, tmp_path):
     out = tmp_path / "study"
-    code, text = run("study", pair[0].parent, "--n-eig", "3..12", "--samples", 40,
+    code, text = run("study", pair[0].parent, "-k", "3..12", "--samples", 40,
                      "--out", out, "--json")
     assert code == 0, text
     obj = json.loads(text)
@@ -114,4 +125,7 @@ def test_study_writes_tables_and_plots(pair, tmp_path):
     for name in ("summary.csv", "per_pair.csv", "hit_rate.png", "cmc.png",
                  "eigenfunction_errors.png"):
         assert (out / name).stat().st_size > 0
-    assert run("study", pair[0].parent, "--n-eig", "2..5", "--out", out)[0] == 2
+    assert run("study", pair[0].parent, "-k", "2..5", "--out", out)[0] == 2
+    old = CliRunner().invoke(main, ["study", str(pair[0].parent), "--n-eig", "2..5", "--out",
+                                    str(out)])             # the deprecated spelling of -k
+    assert old.exit_code == 2 and "deprecated" in old.stderr

@@ -13,6 +13,7 @@ import sys
 import threading
 import time
 import traceback
+from pathlib import Path
 
 import click
 import numpy as np
@@ -145,7 +146,8 @@ def writes(outputs: dict, inputs=()):
     """Decorator of a command that writes files: adds ``--force`` and checks, *before* the
     command runs, every output (:func:`specgeo.io_safety.check_output`).
 
-    ``outputs`` maps option names to ``"file"``, ``"folder"`` or a suffix the command
+    ``outputs`` maps option names to ``"file"``, ``"folder"``, ``"render"`` (a picture
+    file, or the deprecated folder form of :func:`render_path`) or a suffix the command
     appends when missing (``".npy"``); ``inputs`` names the options holding input files,
     which an output may not replace without ``--force``."""
     def deco(command):
@@ -158,11 +160,32 @@ def writes(outputs: dict, inputs=()):
                 target = str(kw[name])
                 if kind.startswith(".") and not target.endswith(kind):
                     target += kind
-                check_output(target, ins, force=force, folder=kind == "folder")
+                folder = kind == "folder" or (kind == "render" and _folder_form(target))
+                check_output(target, ins, force=force, folder=folder)
             return command(*args, **kw)
         return click.option("--force", is_flag=True,
                             help="allow an output to replace an input file")(wrapper)
     return deco
+
+
+def _folder_form(path) -> bool:
+    """A ``--render`` value in the deprecated folder form: an existing folder or a name
+    without a suffix."""
+    p = Path(path)
+    return p.is_dir() or not p.suffix
+
+
+def render_path(render, default_name: str) -> Path:
+    """The picture file of a ``--render`` option, which is a file for every command.
+
+    The folder form that ``match --render`` took before (an existing folder or a name
+    without a suffix) still works for one release: the picture is ``default_name`` inside
+    it, and a deprecation line goes to stderr."""
+    if not _folder_form(render):
+        return Path(render)
+    click.echo(f"specgeo: warning: --render {render} is a folder; this form is deprecated, "
+               "give the picture file (e.g. --render map.png)", err=True)
+    return Path(render) / default_name
 
 
 class _Progress:
@@ -209,6 +232,13 @@ def build_operator(shape, laplacian: str, mass: str, boundary: str):
         return ops.robust_mesh_laplacian(shape)
     return ops.cotan_laplacian(shape, mass=mass, boundary=boundary,
                                intrinsic=laplacian == "intrinsic")
+
+
+def cache_option(f):
+    """``--cache FOLDER``: the eigenbasis cache of every command that computes an eigenbasis
+    (:func:`specgeo.spectrum.eigenbasis`, ``cache=``)."""
+    return click.option("--cache", type=click.Path(file_okay=False),
+                        help="eigenbasis cache folder")(f)
 
 
 def _operator_options(f):

@@ -10,7 +10,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..io_safety import atomic_write
-from ._app import _emit, _operator_options, _Progress, build_operator, main, writes
+from ._app import (_emit, _operator_options, _Progress, build_operator, cache_option, main,
+                   writes)
 
 DESCRIPTORS = ("hks", "wks", "si-hks", "gps")
 HEAT_METHODS = ("truncated", "chebyshev", "pade", "krylov")
@@ -80,7 +81,7 @@ def _picture(shape, values, render, title):
               help="times (hks), energies (wks), frequencies (si-hks) or components (gps); "
                    "default 100, 100, 6 and k−1")
 @_operator_options
-@click.option("--cache", type=click.Path(file_okay=False), help="eigenbasis cache folder")
+@cache_option
 @click.option("--out", type=click.Path(dir_okay=False), required=True, help="(n, q) array (.npy)")
 @click.option("--render", type=click.Path(dir_okay=False), help="PNG of four of the columns")
 @click.option("--json", "as_json", is_flag=True)
@@ -115,16 +116,17 @@ def descriptors(mesh, kind, k, scales, laplacian, mass, boundary, cache, out, re
 @click.option("-k", "k", type=click.IntRange(2), default=200, show_default=True,
               help="eigenpairs of the truncated method")
 @_operator_options
+@cache_option
 @click.option("--out", type=click.Path(dir_okay=False), required=True, help="(n,) array (.npy)")
 @click.option("--render", type=click.Path(dir_okay=False), help="PNG of the kernel")
 @click.option("--json", "as_json", is_flag=True)
-def heat(mesh, source, t, method, k, laplacian, mass, boundary, out, render, as_json):
+def heat(mesh, source, t, method, k, laplacian, mass, boundary, cache, out, render, as_json):
     """The heat kernel K_t(source, ·) on the surface."""
     from ..kernels import heat_kernel
 
     t0 = time.perf_counter()
     shape, op, basis = _load(mesh, laplacian, mass, boundary,
-                             k if method == "truncated" else 0, as_json, source=source)
+                             k if method == "truncated" else 0, as_json, cache, source=source)
     values = heat_kernel(basis if method == "truncated" else op, _vertex(shape, source, op), t,
                          method=method)
     path = _save(out, values)
@@ -146,10 +148,11 @@ def heat(mesh, source, t, method, k, laplacian, mass, boundary, out, render, as_
 @click.option("-k", "k", type=click.IntRange(2), default=200, show_default=True,
               help="eigenpairs of the spectral distances")
 @_operator_options
+@cache_option
 @click.option("--out", type=click.Path(dir_okay=False), required=True, help="(n,) array (.npy)")
 @click.option("--render", type=click.Path(dir_okay=False), help="PNG of the distance")
 @click.option("--json", "as_json", is_flag=True)
-def distance(mesh, source, kind, t, k, laplacian, mass, boundary, out, render, as_json):
+def distance(mesh, source, kind, t, k, laplacian, mass, boundary, cache, out, render, as_json):
     """Distances from one vertex to all: heat geodesics or a spectral distance."""
     from .. import distances as dist
     from .. import filters as F
@@ -158,7 +161,7 @@ def distance(mesh, source, kind, t, k, laplacian, mass, boundary, out, render, a
     if kind == "diffusion" and t is None:
         raise click.UsageError("--kind diffusion needs --t")
     shape, op, basis = _load(mesh, laplacian, mass, boundary,
-                             0 if kind == "geodesic" else k, as_json, source=source)
+                             0 if kind == "geodesic" else k, as_json, cache, source=source)
     if kind == "geodesic":
         values = dist.heat_geodesic(shape, [source], m=1.0 if t is None else t)
     else:

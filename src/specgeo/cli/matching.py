@@ -10,7 +10,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..io_safety import atomic_write
-from ._app import _emit, _operator_options, _Progress, build_operator, main, writes
+from ._app import (_emit, _operator_options, _Progress, build_operator, cache_option, main,
+                   render_path, writes)
 
 
 def _landmarks(path, n_source: int, n_target: int) -> np.ndarray:
@@ -89,7 +90,7 @@ def _ground_truth(gt, n_source: int, n_target: int):
 
 
 @main.command()
-@writes({"out": "file", "render": "folder", "region": "file"},
+@writes({"out": "file", "render": "render", "region": "file"},
         inputs=("src", "tgt", "landmarks", "gt"))
 @click.argument("src", type=click.Path(dir_okay=False))
 @click.argument("tgt", type=click.Path(dir_okay=False))
@@ -114,10 +115,11 @@ def _ground_truth(gt, n_source: int, n_target: int):
               show_default=True, help="ZoomOut variant: bijective (Ren et al. 2021), plain "
                                       "(Melzi et al. 2019), or the lower-energy of both")
 @_operator_options
+@cache_option
 @click.option("--out", type=click.Path(dir_okay=False), required=True,
               help="map file: one 0-based target index per source vertex")
-@click.option("--render", type=click.Path(file_okay=False),
-              help="folder for colour-transfer pictures")
+@click.option("--render", type=click.Path(),
+              help="PNG of the colours of SRC carried to TGT through the map")
 @click.option("--partial/--no-partial", default=None,
               help="SRC is a part of TGT: partial functional maps (default: automatic when "
                    "area(SRC)/area(TGT) < 0.8 and SRC has a boundary)")
@@ -126,7 +128,7 @@ def _ground_truth(gt, n_source: int, n_target: int):
                    "value in [0, 1] per TGT vertex")
 @click.option("--json", "as_json", is_flag=True)
 def match(src, tgt, method, k, k_init, landmarks, gt, samples, geodesic, symmetry, refine,
-          laplacian, mass, boundary, out, render, as_json, partial, region):
+          laplacian, mass, boundary, cache, out, render, as_json, partial, region):
     """Dense correspondence SRC → TGT; with --gt, its geodesic error (also up to the
     target's intrinsic symmetry), hit rate and CMC.  Shapes may be in any units: matching
     works on unit-area copies, the map is reported on the original vertices.  A part SRC of
@@ -155,9 +157,10 @@ def match(src, tgt, method, k, k_init, landmarks, gt, samples, geodesic, symmetr
         bases = []
         for name, shape in zip(("source", "target"), shapes):
             with _Progress(f"{name} eigenbasis k={k}", not as_json):
-                bases.append(eigenbasis(build_operator(shape, laplacian, mass, boundary), k))
+                bases.append(eigenbasis(build_operator(shape, laplacian, mass, boundary), k,
+                                        cache=cache))
         with _Progress(f"matching ({method})", not as_json):
-            result = run_match(bases[0], bases[1], method, k, k_init=k_init, landmarks=lm,
+            result = run_match(bases[0], bases[1], method=method, k=k, k_init=k_init, landmarks=lm,
                                source_mesh=shapes[0], target_mesh=shapes[1], refine=refine)
         target_basis = bases[1]
     result.pointmap.save(out)
@@ -173,7 +176,8 @@ def match(src, tgt, method, k, k_init, landmarks, gt, samples, geodesic, symmetr
             err = ev.geodesic_errors(shapes[1], result.pointmap, truth, x, geodesic=geodesic)
         with _Progress(f"symmetry of the target ({symmetry})", not as_json):
             if target_basis is None and symmetry == "auto":
-                target_basis = eigenbasis(build_operator(shapes[1], laplacian, mass, boundary), k)
+                target_basis = eigenbasis(build_operator(shapes[1], laplacian, mass, boundary),
+                                          k, cache=cache)
             sym = _symmetry(symmetry, shapes[1], target_basis, n_t)
         if sym is not None:
             # errors against the mirrored truth S∘T*: their pointwise minimum with the
@@ -202,11 +206,11 @@ def match(src, tgt, method, k, k_init, landmarks, gt, samples, geodesic, symmetr
     if render:
         from ..viz import render_map
 
-        folder = Path(render)
-        picture = folder / f"{Path(src).stem}_to_{Path(tgt).stem}_{method}.png"
-        render_map(shapes[0], shapes[1], result.pointmap.indices, picture,
+        picture = render_path(render, f"{Path(src).stem}_to_{Path(tgt).stem}_{method}.png")
+        render_map(shapes[0], shapes[1], result.pointmap, picture,
                    title=f"{method}: colours of {Path(src).name} carried to {Path(tgt).name}")
-        report["render"] = [str(picture)]
+        # the deprecated folder form kept its list; a file is reported like every command's
+        report["render"] = [str(picture)] if picture != Path(render) else str(picture)
         lines.append(f"wrote {picture}")
     report["seconds"] = time.perf_counter() - t0
     _emit(report, as_json, "\n".join(lines))
@@ -269,24 +273,27 @@ def _eigen_grid(text: str):
               help="'identity' or a folder of map files <source>__<target>.txt")
 @click.option("--descriptors", default="hks,wks", show_default=True,
               help="comma-separated subset of hks, wks")
-@click.option("--n-eig", "n_eig", default="3..1000", show_default=True,
+@click.option("-k", "k", default="3..1000", show_default=True,
               help="numbers of eigenfunctions: HI or LO..HI (fine steps 3…25, log beyond)")
+@click.option("--n-eig", "n_eig", hidden=True, deprecated="use -k")
 @click.option("--samples", type=click.IntRange(1), default=500, show_default=True,
               help="source vertices evaluated per pair")
 @click.option("--geodesic", type=click.Choice(["heat", "exact"]), default="heat",
               show_default=True)
-@click.option("--cache", type=click.Path(file_okay=False), help="eigenbasis cache folder")
+@cache_option
 @click.option("--out", type=click.Path(file_okay=False), required=True)
 @click.option("--json", "as_json", is_flag=True)
-def study(folder, gt, descriptors, n_eig, samples, geodesic, cache, out, as_json):
+def study(folder, gt, descriptors, k, n_eig, samples, geodesic, cache, out, as_json):
     """The eigenfunction-count study of [Study]: dense HKS/WKS matching of every ordered
     pair for Ñ eigenfunctions, hit rate (geodesic error 0.25) and CMC (1 %) vs Ñ."""
     from ..correspondence.study import run_study
 
+    if n_eig is not None:                       # the deprecated spelling of -k
+        k = n_eig
     names = tuple(d.strip() for d in descriptors.split(",") if d.strip())
     progress = None if as_json else (
         lambda done, total, msg: click.echo(f"[{done}/{total}] {msg}", err=True))
-    res = run_study(folder, out, gt=gt, descriptors=names, k=_eigen_grid(n_eig),
+    res = run_study(folder, out, gt=gt, descriptors=names, k=_eigen_grid(k),
                     samples=samples, progress=progress, geodesic=geodesic, cache=cache)
     lines = [f"{len(res['names'])} shapes, Ñ = {res['n_eig'][0]} … {res['n_eig'][-1]}"]
     for d, s in res["summary"].items():

@@ -7,7 +7,7 @@ import time
 import click
 
 from ..errors import InputError
-from ._app import _emit, _Progress, main, require_finite, writes
+from ._app import _emit, _Progress, cache_option, main, require_finite, writes
 
 
 @main.command("filter")
@@ -27,15 +27,18 @@ from ._app import _emit, _Progress, main, require_finite, writes
               "(default: K of --lowpass, else 200)")
 @click.option("--method", type=click.Choice(["truncated", "chebyshev"]), default="truncated",
               show_default=True)
+@cache_option
 @click.option("--out", type=click.Path(dir_okay=False), required=True, help="filtered mesh")
 @click.option("--render", type=click.Path(dir_okay=False), help="before/after PNG")
 @click.option("--json", "as_json", is_flag=True)
-def filter_(mesh, lowpass_k, smooth_lowpass, enhance, exaggerate, gain, k, method, out,
+def filter_(mesh, lowpass_k, smooth_lowpass, enhance, exaggerate, gain, k, method, cache, out,
             render, as_json):
     """Filter the geometry of MESH in the manifold harmonic basis ([Zhong] ch. 3)."""
     from .. import filters as F
     from ..mesh import read_mesh, write_mesh
+    from ..operators import cotan_laplacian
     from ..processing import filtering as P
+    from ..spectrum import eigenbasis
 
     chosen = [x is not None for x in (lowpass_k, smooth_lowpass, enhance, exaggerate)]
     if sum(chosen) != 1:
@@ -58,8 +61,13 @@ def filter_(mesh, lowpass_k, smooth_lowpass, enhance, exaggerate, gain, k, metho
         k = 200
     if k is not None and k > shape.n_vertices:
         raise InputError(f"-k {k} exceeds the number of vertices ({shape.n_vertices})")
+    basis = None
+    if method == "truncated":   # the cotangent basis filter_geometry would compute, cached
+        size = k if k is not None else g.rank
+        with _Progress(f"eigenbasis k={size}", not as_json):
+            basis = eigenbasis(cotan_laplacian(shape), size, cache=cache)
     with _Progress(f"filtering ({g.name}, {method})", not as_json):
-        result = P.filter_geometry(shape, g, k=k, method=method)
+        result = P.filter_geometry(shape, g, basis=basis, k=k, method=method)
     write_mesh(out, result)
     if render:
         from ..viz.compare import render_comparison

@@ -9,7 +9,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ._app import _emit, _operator_options, _Progress, build_operator, main, to_json, writes
+from ._app import (_emit, _operator_options, _Progress, build_operator, cache_option, main,
+                   to_json, writes)
 
 
 @main.command()
@@ -32,7 +33,7 @@ def info(mesh, as_json):
 @click.option("--method", type=click.Choice(["auto", "lanczos", "arpack", "dense"]), default="auto",
               show_default=True)
 @click.option("--out", type=click.Path(dir_okay=False), help="write eigenvalues/eigenvectors (.npz)")
-@click.option("--cache", type=click.Path(file_okay=False), help="eigenbasis cache folder")
+@cache_option
 @click.option("--volume", is_flag=True,
               help="spectrum of the solid a closed surface bounds: tetrahedralize it (TetGen, "
                    "the 'volume' extra) and use the tet FEM Laplacian")
@@ -95,10 +96,11 @@ def spectrum(mesh, k, laplacian, mass, boundary, method, out, cache, volume, as_
               help="render eigenfunction I (0 = the constant mode)")
 @click.option("--values", type=click.Path(dir_okay=False), help="per-vertex values (.npy)")
 @_operator_options
+@cache_option
 @click.option("--out", type=click.Path(dir_okay=False), required=True,
               help="PNG file, or .html for the interactive viewer")
 @click.option("--json", "as_json", is_flag=True)
-def render(mesh, eig, values, laplacian, mass, boundary, out, as_json):
+def render(mesh, eig, values, laplacian, mass, boundary, cache, out, as_json):
     """Render an eigenfunction or a per-vertex function on the surface to a PNG, or to an
     interactive HTML viewer when OUT ends in .html (with --eigenfunction I, every
     eigenfunction up to I is a selectable field, at most the 16 last)."""
@@ -111,7 +113,8 @@ def render(mesh, eig, values, laplacian, mass, boundary, out, as_json):
         raise click.UsageError("give exactly one of --eigenfunction I or --values FILE.npy")
     shape = read_mesh(mesh)
     if eig is not None:
-        basis = eigenbasis(build_operator(shape, laplacian, mass, boundary), eig + 1)
+        basis = eigenbasis(build_operator(shape, laplacian, mass, boundary), eig + 1,
+                           cache=cache)
         vals, title = basis.eigenvectors[:, eig], f"φ_{eig}  λ = {basis.eigenvalues[eig]:.6g}"
         fields = {f"φ_{i}  λ = {basis.eigenvalues[i]:.6g}": basis.eigenvectors[:, i]
                   for i in range(eig, max(-1, eig - 16), -1)}
