@@ -46,6 +46,11 @@ class InputError(SpecgeoError, ValueError):
     """An invalid argument or option value (out of range, inconsistent with the input)."""
 
 
+class IndexRangeError(InputError, IndexError):
+    """An index outside its range (a vertex, a landmark, a map entry, an eigenfunction): an
+    :class:`InputError` that is also an ``IndexError``, as numpy's ``AxisError`` is both."""
+
+
 class MetricError(SpecgeoError, ValueError):
     """An error metric that is not finite: the computation failed on degenerate input."""
 

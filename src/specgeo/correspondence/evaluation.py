@@ -27,7 +27,7 @@ THRESHOLDS = np.linspace(0.0, 0.25, 26)
 
 def _check_pair(predicted: PointMap, truth: PointMap):
     if predicted.n_source != truth.n_source or predicted.n_target != truth.n_target:
-        raise ValueError(f"predicted {predicted} and ground truth {truth} differ in size")
+        raise InputError(f"predicted {predicted} and ground truth {truth} differ in size")
 
 
 def geodesic_errors(target_mesh, predicted: PointMap, truth: PointMap, samples=None, *,
@@ -43,7 +43,7 @@ def geodesic_errors(target_mesh, predicted: PointMap, truth: PointMap, samples=N
 
     _check_pair(predicted, truth)
     if predicted.n_target != target_mesh.n_vertices:
-        raise ValueError(f"the maps point into {predicted.n_target} vertices, the target mesh "
+        raise InputError(f"the maps point into {predicted.n_target} vertices, the target mesh "
                          f"has {target_mesh.n_vertices}")
     x = np.arange(predicted.n_source) if samples is None else np.asarray(samples, np.int64)
     truths = [truth.indices[x]]
@@ -56,7 +56,7 @@ def geodesic_errors(target_mesh, predicted: PointMap, truth: PointMap, samples=N
         solver = HeatGeodesicSolver(target_mesh)
         dist = lambda s, to: solver([s])[to]  # noqa: E731
     else:
-        raise ValueError(f"geodesic must be 'exact' or 'heat', got {geodesic!r}")
+        raise InputError(f"geodesic must be 'exact' or 'heat', got {geodesic!r}")
     pred = predicted.indices[x]
     err = np.full(len(x), np.inf)
     for t in truths:
@@ -91,7 +91,7 @@ def match_ranks(source_features, target_features, truth: PointMap, samples=None,
     fy = np.asarray(target_features, dtype=np.float64)
     fx, fy = (fx[:, None] if fx.ndim == 1 else fx), (fy[:, None] if fy.ndim == 1 else fy)
     if fx.shape[0] != truth.n_source or fy.shape[0] != truth.n_target:
-        raise ValueError("features must have one row per vertex of each shape")
+        raise InputError("features must have one row per vertex of each shape")
     x = np.arange(truth.n_source) if samples is None else np.asarray(samples, np.int64)
     dist = metric if callable(metric) else (lambda a, b: cdist(a, b, metric))
     ranks = np.empty(len(x), np.int64)
@@ -106,7 +106,7 @@ def cmc(ranks, n_target: int, fraction: float = 0.01) -> float:
     """Cumulative match characteristic at ``fraction``: share of points whose true match is
     among the best ``max(1, round(fraction·n_target))`` candidates."""
     if not 0 < fraction <= 1:
-        raise ValueError(f"fraction must be in (0, 1], got {fraction}")
+        raise InputError(f"fraction must be in (0, 1], got {fraction}")
     return float(np.mean(np.asarray(ranks) < max(1, round(fraction * n_target))))
 
 
@@ -121,7 +121,7 @@ def eigenfunction_errors(source_basis, target_basis, truth: PointMap, k: int | N
     eigenfunctions (sign-free; eigenfunctions are B-normalized on each shape)."""
     k = min(source_basis.k, target_basis.k) if k is None else k
     if k > min(source_basis.k, target_basis.k):
-        raise ValueError(f"k = {k} exceeds the bases ({source_basis.k}, {target_basis.k})")
+        raise InputError(f"k = {k} exceeds the bases ({source_basis.k}, {target_basis.k})")
     a = np.abs(source_basis.eigenvectors[:, :k])
     b = np.abs(target_basis.eigenvectors[truth.indices, :k])
     return np.abs(a - b).mean(axis=0)
@@ -135,7 +135,7 @@ def coverage(T: PointMap) -> float:
 def bijectivity(T: PointMap, reverse: PointMap) -> float:
     """Share of source vertices x with ``reverse(T(x)) = x``."""
     if reverse.n_source != T.n_target or reverse.n_target != T.n_source:
-        raise ValueError(f"{reverse} is not a reverse of {T}")
+        raise InputError(f"{reverse} is not a reverse of {T}")
     return float(np.mean(reverse.indices[T.indices] == np.arange(T.n_source)))
 
 

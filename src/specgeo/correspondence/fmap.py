@@ -27,7 +27,7 @@ import numpy as np
 from scipy.sparse.linalg import LinearOperator, cg
 
 from .._deprecation import deprecated_signature
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, InputError
 
 from ..spectrum.basis import Basis
 from .maps import FunctionalMap
@@ -41,9 +41,9 @@ def _coefficients(basis: Basis, k: int, descriptors) -> np.ndarray:
     if d.ndim == 1:
         d = d[:, None]
     if d.shape[0] != basis.n:
-        raise ValueError(f"descriptors have {d.shape[0]} rows for a basis of {basis.n} vertices")
+        raise InputError(f"descriptors have {d.shape[0]} rows for a basis of {basis.n} vertices")
     if not np.isfinite(d).all():
-        raise ValueError("descriptors contain NaN or inf")
+        raise InputError("descriptors contain NaN or inf")
     norms = np.sqrt(np.einsum("nq,nq->q", d, basis.mass @ d))
     d = d / np.where(norms > 0, norms, 1.0)
     phi = basis.eigenvectors[:, :k]
@@ -88,23 +88,23 @@ class FunctionalMapEnergy:
 
         k_target = k if k_target is None else k_target
         if not (1 <= k <= source.k and 1 <= k_target <= target.k):
-            raise ValueError(f"k={k}, k_target={k_target} exceed the bases "
+            raise InputError(f"k={k}, k_target={k_target} exceed the bases "
                              f"({source.k}, {target.k} eigenpairs)")
         if min(descriptor_weight, laplacian_weight, commutativity_weight,
                orientation_weight) < 0:
-            raise ValueError("weights must be non-negative")
+            raise InputError("weights must be non-negative")
         if orientation not in ("preserving", "reversing"):
-            raise ValueError("orientation must be 'preserving' or 'reversing', got "
+            raise InputError("orientation must be 'preserving' or 'reversing', got "
                              f"{orientation!r}")
         if orientation_weight > 0 and (source_mesh is None or target_mesh is None):
-            raise ValueError("the orientation term needs source_mesh and target_mesh")
+            raise InputError("the orientation term needs source_mesh and target_mesh")
         #: √(A_target / A_source): C between the given bases = area_ratio · C between unit ones
         self.area_ratio = np.sqrt(float(target.mass.sum()) / float(source.mass.sum()))
         source, target = unit_area(source), unit_area(target)
         self.A, dx = _coefficients(source, k, source_descriptors)
         self.D, dy = _coefficients(target, k_target, target_descriptors)
         if self.A.shape[1] != self.D.shape[1]:
-            raise ValueError(f"{self.A.shape[1]} source and {self.D.shape[1]} target "
+            raise InputError(f"{self.A.shape[1]} source and {self.D.shape[1]} target "
                              "descriptors differ")
         scale = max(source.eigenvalues[k - 1], target.eigenvalues[k_target - 1], 1e-300)
         lx, ly = source.eigenvalues[:k] / scale, target.eigenvalues[:k_target] / scale

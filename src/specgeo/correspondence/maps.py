@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import InputError
+from ..errors import IndexRangeError, InputError
 from ..spectrum.basis import Basis
 
 
@@ -37,11 +37,11 @@ class PointMap:
     def __init__(self, indices, n_target: int):
         idx = np.asarray(indices)
         if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
-            raise ValueError("a point map is a 1-D array of integer target indices")
+            raise InputError("a point map is a 1-D array of integer target indices")
         idx = idx.astype(np.int64)
         if idx.size and (idx.min() < 0 or idx.max() >= n_target):
             bad = np.flatnonzero((idx < 0) | (idx >= n_target))
-            raise ValueError(f"point map entry {bad[0]} = {idx[bad[0]]} is out of range "
+            raise IndexRangeError(f"point map entry {bad[0]} = {idx[bad[0]]} is out of range "
                              f"[0, {n_target}) ({len(bad)} such entries)")
         self.indices, self.n_target = idx, int(n_target)
 
@@ -95,13 +95,13 @@ class PointMap:
     def then(self, other: PointMap) -> PointMap:
         """The composition ``other ∘ self``: X → Y → Z."""
         if other.n_source != self.n_target:
-            raise ValueError(f"cannot compose {self} with {other}")
+            raise InputError(f"cannot compose {self} with {other}")
         return PointMap(other.indices[self.indices], other.n_target)
 
     def inverse(self) -> PointMap:
         """``T⁻¹: Y → X``; defined only for a bijection."""
         if self.n_source != self.n_target or len(np.unique(self.indices)) != self.n_source:
-            raise ValueError(f"{self} is not a bijection and has no inverse")
+            raise InputError(f"{self} is not a bijection and has no inverse")
         inv = np.empty(self.n_source, np.int64)
         inv[self.indices] = np.arange(self.n_source)
         return PointMap(inv, self.n_source)
@@ -110,7 +110,7 @@ class PointMap:
         """The functional map **Y → X** induced by ``T: X → Y`` (pullback ``f ↦ f ∘ T``):
         ``C = Φ_Xᵀ B_X Φ_Y[T]``, a (k_X, k_Y) matrix."""
         if source_basis.n != self.n_source or target_basis.n != self.n_target:
-            raise ValueError(f"{self} does not fit bases of {source_basis.n} and "
+            raise InputError(f"{self} does not fit bases of {source_basis.n} and "
                              f"{target_basis.n} vertices")
         C = source_basis.eigenvectors.T @ (source_basis.mass @ target_basis.eigenvectors[self.indices])
         return FunctionalMap(C)
@@ -123,9 +123,9 @@ class FunctionalMap:
     def __init__(self, C):
         C = np.asarray(C, dtype=np.float64)
         if C.ndim != 2:
-            raise ValueError(f"a functional map is a 2-D matrix, got shape {C.shape}")
+            raise InputError(f"a functional map is a 2-D matrix, got shape {C.shape}")
         if not np.isfinite(C).all():
-            raise ValueError("functional map contains NaN or inf")
+            raise InputError("functional map contains NaN or inf")
         self.C = C
 
     @property
@@ -146,7 +146,7 @@ class FunctionalMap:
     def then(self, other: FunctionalMap) -> FunctionalMap:
         """The composition X → Y → Z: ``C_YZ C_XY``."""
         if other.k_source != self.k_target:
-            raise ValueError(f"cannot compose {self} with {other}")
+            raise InputError(f"cannot compose {self} with {other}")
         return FunctionalMap(other.C @ self.C)
 
     def inverse(self) -> FunctionalMap:
@@ -173,7 +173,7 @@ class FunctionalMap:
         ``source_basis`` is Φ_X (k_X columns used), ``target_basis`` Φ_Y (k_Y columns)."""
         kx, ky = self.k_source, self.k_target
         if source_basis.k < kx or target_basis.k < ky:
-            raise ValueError(f"{self} needs bases of at least {kx} and {ky} eigenfunctions, "
+            raise InputError(f"{self} needs bases of at least {kx} and {ky} eigenfunctions, "
                              f"got {source_basis.k} and {target_basis.k}")
         # Φ_Y ≈ (A_X / A_Y) Φ_X Cᵀ: B-orthonormal eigenfunctions scale as 1/√area and C as
         # √(A_Y / A_X), so shapes of different areas need this factor (1 for equal areas)
@@ -194,7 +194,7 @@ def nearest_rows(queries, points) -> np.ndarray:
     """
     p = np.asarray(points, dtype=np.float64)
     if p.ndim != 2:
-        raise ValueError(f"points {p.shape} must be a 2-D array")
+        raise InputError(f"points {p.shape} must be a 2-D array")
     return best_scoring_rows(queries, p, 0.5 * np.einsum("ij,ij->i", p, p))
 
 
@@ -257,7 +257,7 @@ def best_scoring_rows(queries, points, offsets) -> np.ndarray:
     h64 = np.asarray(offsets, dtype=np.float64)
     if (q64.ndim != 2 or p64.ndim != 2 or q64.shape[1] != p64.shape[1] or len(p64) < 1
             or h64.shape != (len(p64),)):
-        raise ValueError(f"queries {q64.shape}, points {p64.shape} and offsets {h64.shape} "
+        raise InputError(f"queries {q64.shape}, points {p64.shape} and offsets {h64.shape} "
                          "must be (m, d), (n ≥ 1, d) and (n,)")
     best, top = _float32_top2(np.ascontiguousarray(q64, dtype=np.float32),
                               p64.astype(np.float32), h64.astype(np.float32))

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..mesh.core import Mesh
 
 
@@ -69,9 +70,9 @@ def orientation_operators(mesh: Mesh, eigenvectors, descriptors) -> np.ndarray:
     d = np.asarray(descriptors, dtype=np.float64)
     d = d[:, None] if d.ndim == 1 else d
     if mesh.faces.ndim != 2 or mesh.faces.shape[1] != 3:
-        raise ValueError("orientation operators need a triangle mesh")
+        raise InputError("orientation operators need a triangle mesh")
     if not phi.shape[0] == d.shape[0] == mesh.n_vertices:
-        raise ValueError(f"{phi.shape[0]} eigenvector rows and {d.shape[0]} descriptor rows "
+        raise InputError(f"{phi.shape[0]} eigenvector rows and {d.shape[0]} descriptor rows "
                          f"for a mesh of {mesh.n_vertices} vertices")
     F = mesh.faces
     grads = face_gradients(mesh, d)                                   # (m, 3, q)

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import IndexRangeError, InputError
 from ..spectrum.basis import Basis
 from .fmap import FunctionalMapEnergy
 from .maps import FunctionalMap, PointMap, nearest_rows
@@ -62,10 +63,10 @@ def _landmarks(landmarks, source: Basis, target: Basis) -> np.ndarray | None:
         return None
     lm = np.asarray(landmarks)
     if lm.ndim != 2 or lm.shape[1] != 2 or lm.dtype.kind not in "iu":
-        raise ValueError("landmarks must be a (p, 2) integer array of (source, target) vertices")
+        raise InputError("landmarks must be a (p, 2) integer array of (source, target) vertices")
     for col, n, name in ((0, source.n, "source"), (1, target.n, "target")):
         if lm[:, col].min() < 0 or lm[:, col].max() >= n:
-            raise ValueError(f"a {name} landmark is out of range [0, {n})")
+            raise IndexRangeError(f"a {name} landmark is out of range [0, {n})")
     return lm.astype(np.int64)
 
 
@@ -108,7 +109,7 @@ def _samples(basis: Basis, mesh, count: int, seed: int) -> np.ndarray:
 
 def _check_mesh(mesh, basis: Basis, name: str):
     if mesh is not None and mesh.n_vertices != basis.n:
-        raise ValueError(f"the {name} mesh has {mesh.n_vertices} vertices, its basis {basis.n}")
+        raise InputError(f"the {name} mesh has {mesh.n_vertices} vertices, its basis {basis.n}")
 
 
 @deprecated_signature(keyword_only=("method", "k"))
@@ -179,13 +180,13 @@ def match(source: Basis, target: Basis, *, method: str = "zoomout", k: int | Non
     from .. import descriptors as D
 
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     if refine not in REFINEMENTS:
-        raise ValueError(f"refine must be one of {REFINEMENTS}, got {refine!r}")
+        raise InputError(f"refine must be one of {REFINEMENTS}, got {refine!r}")
     kmax = min(source.k, target.k)
     k = min(kmax, 100) if k is None else k
     if not 3 <= k <= kmax:
-        raise ValueError(f"k = {k} must be in [3, {kmax}] (the bases hold {source.k} and "
+        raise InputError(f"k = {k} must be in [3, {kmax}] (the bases hold {source.k} and "
                          f"{target.k} eigenpairs)")
     _check_mesh(source_mesh, source, "source")
     _check_mesh(target_mesh, target, "target")
@@ -202,7 +203,7 @@ def match(source: Basis, target: Basis, *, method: str = "zoomout", k: int | Non
 
     if method == "hkc":
         if lm is None or len(lm) < 3:
-            raise ValueError("method 'hkc' needs at least 3 landmark pairs")
+            raise InputError("method 'hkc' needs at least 3 landmark pairs")
         s, t = source.truncate(k), target.truncate(k)
         times = D.hks_times(s.eigenvalues, 2)          # default: their geometric mean
         tau = float(np.sqrt(times.prod())) if hkc_time is None else hkc_time
@@ -222,7 +223,7 @@ def match(source: Basis, target: Basis, *, method: str = "zoomout", k: int | Non
         dt = D.hks(target.truncate(k), times, scaled=True)
         ds = D.hks(source.truncate(k), times, scaled=True)
     else:
-        raise ValueError(f"descriptor must be 'wks' or 'hks', got {descriptor!r}")
+        raise InputError(f"descriptor must be 'wks' or 'hks', got {descriptor!r}")
     if lm is not None:
         times = D.hks_times(source.truncate(k).eigenvalues, 10)
         dt = np.hstack([dt] + [D.heat_kernel_map(target, int(b), times) for b in lm[:, 1]])

@@ -39,6 +39,7 @@ import numpy as np
 from scipy.linalg import solve_triangular
 
 from .._deprecation import deprecated_signature
+from ..errors import IndexRangeError, InputError
 from ..spectrum.basis import Basis
 from .maps import FunctionalMap, PointMap, best_scoring_rows, nearest_rows
 from .scale import unit_area
@@ -53,7 +54,7 @@ def _prepare(fmap: FunctionalMap, source: Basis, target: Basis, samples):
     sx, sy = (np.asarray(s, dtype=np.int64) for s in samples)
     for s, b, name in ((sx, source, "source"), (sy, target, "target")):
         if s.ndim != 1 or len(s) < 1 or s.min() < 0 or s.max() >= b.n:
-            raise ValueError(f"{name} samples must be indices in [0, {b.n})")
+            raise IndexRangeError(f"{name} samples must be indices in [0, {b.n})")
     return source, target, fmap.C / ratio, ratio, sx, sy
 
 
@@ -164,10 +165,10 @@ def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k: int, *, step: 
 
     k0 = min(fmap.k_source, fmap.k_target)
     if not k0 <= k <= min(source.k, target.k):
-        raise ValueError(f"k must be in [{k0}, {min(source.k, target.k)}] (the initial "
+        raise InputError(f"k must be in [{k0}, {min(source.k, target.k)}] (the initial "
                          f"map's size and the bases' sizes), got {k}")
     if step < 1:
-        raise ValueError(f"step must be ≥ 1, got {step}")
+        raise InputError(f"step must be ≥ 1, got {step}")
     if samples is None and n_samples is not None:
         samples = (area_weighted_samples(source.mass, n_samples, seed),
                    area_weighted_samples(target.mass, n_samples, seed + 1))

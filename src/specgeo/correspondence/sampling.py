@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
+
 
 def farthest_point_samples(points, count: int, start: int = 0) -> np.ndarray:
     """``count`` row indices of ``points`` (n, d) by farthest-point sampling (Gonzalez 1985,
@@ -17,7 +19,7 @@ def farthest_point_samples(points, count: int, start: int = 0) -> np.ndarray:
     if count >= n:
         return np.arange(n)
     if count < 1 or not 0 <= start < n:
-        raise ValueError(f"count must be ≥ 1 and start in [0, {n}), got {count}, {start}")
+        raise InputError(f"count must be ≥ 1 and start in [0, {n}), got {count}, {start}")
     columns = [np.ascontiguousarray(c) for c in p.T]      # one pass per coordinate: 4× faster
 
     def squared_distances(c):                               # than (p − c) row by row

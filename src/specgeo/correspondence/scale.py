@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..spectrum.basis import Basis
 
 
@@ -25,7 +26,7 @@ def basis_area(basis: Basis) -> float:
     """The surface area ``1ᵀ B 1`` of the basis's mass matrix."""
     area = float(basis.mass.sum())
     if not np.isfinite(area) or area <= 0:
-        raise ValueError(f"the basis has a non-positive or non-finite total mass {area}")
+        raise InputError(f"the basis has a non-positive or non-finite total mass {area}")
     return area
 
 
