@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial.distance import cdist
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError
 
 #: entries of one distance block (row chunk × n₂): 2²³ float64 = 64 MB
 BLOCK_ENTRIES = 1 << 23
@@ -29,7 +30,7 @@ def trapezoid_weights(x) -> np.ndarray:
     increasing grid ``x`` (at least two points)."""
     x = np.asarray(x, dtype=np.float64)
     if x.ndim != 1 or len(x) < 2 or not np.isfinite(x).all() or not (np.diff(x) > 0).all():
-        raise ValueError("the integration grid must be a finite, strictly increasing 1-D "
+        raise InputError("the integration grid must be a finite, strictly increasing 1-D "
                          "array of at least two values")
     dx = np.diff(x)
     return 0.5 * (np.concatenate([dx, [0.0]]) + np.concatenate([[0.0], dx]))
@@ -38,9 +39,9 @@ def trapezoid_weights(x) -> np.ndarray:
 def _features(x, q: int, name: str) -> np.ndarray:
     a = np.asarray(x, dtype=np.float64)
     if a.ndim != 2 or a.shape[1] != q:
-        raise ValueError(f"{name} must be (n, {q}) (one column per grid value), got {a.shape}")
+        raise InputError(f"{name} must be (n, {q}) (one column per grid value), got {a.shape}")
     if not np.isfinite(a).all():
-        raise ValueError(f"{name} has non-finite entries")
+        raise InputError(f"{name} has non-finite entries")
     return a
 
 
@@ -56,12 +57,12 @@ def pairwise(X, Y, metric: str = "euclidean", *, n_neighbors: int | None = None,
     k = n_neighbors
     X, Y = np.asarray(X, dtype=np.float64), np.asarray(Y, dtype=np.float64)
     if X.ndim != 2 or Y.ndim != 2 or X.shape[1] != Y.shape[1]:
-        raise ValueError(f"X and Y must be (n₁, d) and (n₂, d), got {X.shape} and {Y.shape}")
+        raise InputError(f"X and Y must be (n₁, d) and (n₂, d), got {X.shape} and {Y.shape}")
     if not (np.isfinite(X).all() and np.isfinite(Y).all()):
-        raise ValueError("X and Y must be finite")
+        raise InputError("X and Y must be finite")
     n1, n2 = len(X), len(Y)
     if k is not None and (int(k) != k or not 1 <= k <= n2):
-        raise ValueError(f"n_neighbors must be an integer in [1, {n2}], got {k}")
+        raise InputError(f"n_neighbors must be an integer in [1, {n2}], got {k}")
     rows = max(1, BLOCK_ENTRIES // max(n2, 1))
     out = (np.empty((n1, n2)) if k is None else
            (np.empty((n1, int(k)), dtype=np.int64), np.empty((n1, int(k)))))
@@ -85,13 +86,13 @@ def hks_distance(hks1, hks2, t, traces1, traces2=None, *, n_neighbors: int | Non
     (n₁, n₂) matrix, or with ``n_neighbors`` the nearest neighbours as :func:`pairwise`."""
     t = np.asarray(t, dtype=np.float64)
     if t.ndim != 1 or not (t > 0).all():
-        raise ValueError("t must be a 1-D array of positive times")
+        raise InputError("t must be a 1-D array of positive times")
     w = trapezoid_weights(np.log(t))
     q = len(t)
     tr1 = _features(np.reshape(traces1, (1, -1)), q, "traces1")[0]
     tr2 = tr1 if traces2 is None else _features(np.reshape(traces2, (1, -1)), q, "traces2")[0]
     if not ((tr1 > 0).all() and (tr2 > 0).all()):
-        raise ValueError("traces must be positive")
+        raise InputError("traces must be positive")
     a, b = _features(hks1, q, "hks1") / tr1, _features(hks2, q, "hks2") / tr2
     return pairwise(a, b, "minkowski", n_neighbors=n_neighbors, p=2, w=w)
 
@@ -104,7 +105,7 @@ def wks_distance(wks1, wks2, energies, *, n_neighbors: int | None = None):
     w = trapezoid_weights(energies)
     a, b = _features(wks1, len(w), "wks1"), _features(wks2, len(w), "wks2")
     if (a < 0).any() or (b < 0).any():
-        raise ValueError("WKS values must be non-negative")
+        raise InputError("WKS values must be non-negative")
     return pairwise(a, b, "canberra", n_neighbors=n_neighbors, w=w)
 
 

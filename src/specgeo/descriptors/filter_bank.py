@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import SpectrumError
 from ..kernels.truncated import diagonal, zero_modes
 from ..spectrum.basis import Basis
 
@@ -25,7 +26,7 @@ def first_mode(basis: Basis, exclude_constant: bool) -> int:
     one per connected component of a Neumann problem) when they are excluded, else 0."""
     start = zero_modes(check_basis(basis)) if exclude_constant else 0
     if start >= basis.k:
-        raise ValueError(f"the basis holds only zero modes ({basis.k}); compute more eigenpairs")
+        raise SpectrumError(f"the basis holds only zero modes ({basis.k}); compute more eigenpairs")
     return start
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..filters import gps as gps_filter
 from ..kernels.truncated import embedding
 from ..spectrum.basis import Basis
@@ -25,7 +26,7 @@ def gps(basis: Basis, k: int | None = None) -> np.ndarray:
     if k is None:
         return coords
     if int(k) != k or not 1 <= k <= coords.shape[1]:
-        raise ValueError(f"k must be an integer in [1, {coords.shape[1]}] (non-constant "
+        raise InputError(f"k must be an integer in [1, {coords.shape[1]}] (non-constant "
                          f"eigenpairs of the basis), got {k}")
     return coords[:, :int(k)]
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..filters import heat
 from ..kernels.truncated import kernel_rows
 from ..sources import check_free
@@ -27,7 +28,7 @@ from .filter_bank import first_mode
 def heat_kernel_map(basis: Basis, anchor: int, t, *, exclude_constant: bool = True) -> np.ndarray:
     """``(h_{t_j}(anchor, x))_j`` for every vertex x, (n, q) for q times ``t``."""
     if np.ndim(anchor) != 0:
-        raise ValueError("anchor must be one vertex index; use heat_kernel_coordinates for many")
+        raise InputError("anchor must be one vertex index; use heat_kernel_coordinates for many")
     t = np.atleast_1d(np.asarray(t, dtype=np.float64))
     rows = kernel_rows(basis, heat(t), anchor, start=first_mode(basis, exclude_constant))
     check_free(basis, anchor, "anchor")
@@ -39,7 +40,7 @@ def heat_kernel_coordinates(basis: Basis, anchors, t: float, *,
                             exclude_constant: bool = True) -> np.ndarray:
     """``HKC(x) = (h_t(x, c_1), …, h_t(x, c_z))`` for every vertex x, (n, z)."""
     if np.ndim(t) != 0:
-        raise ValueError("t must be one time; use heat_kernel_map for many times")
+        raise InputError("t must be one time; use heat_kernel_map for many times")
     rows = kernel_rows(basis, heat(float(t)), np.atleast_1d(anchors),
                        start=first_mode(basis, exclude_constant))
     check_free(basis, anchors, "anchors")

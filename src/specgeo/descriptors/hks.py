@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError, SpectrumError
 from ..filters import heat
 from ..spectrum.basis import Basis
 from .filter_bank import check_basis, first_mode, spectral_descriptor
@@ -35,13 +36,13 @@ def hks_times(eigenvalues, n_times: int = 100) -> np.ndarray:
     lam = np.asarray(eigenvalues, dtype=np.float64)
     n = n_times
     if int(n) != n or n < 1:
-        raise ValueError(f"n_times must be a positive integer, got {n}")
+        raise InputError(f"n_times must be a positive integer, got {n}")
     pos = lam[lam > 0]
     if len(pos) == 0:
-        raise ValueError("no positive eigenvalue: cannot choose heat times")
+        raise SpectrumError("no positive eigenvalue: cannot choose heat times")
     lo, hi = pos.min(), pos.max()
     if n > 1 and not hi > lo:
-        raise ValueError(f"one distinct positive eigenvalue ({lo:g}) gives no time range; "
+        raise SpectrumError(f"one distinct positive eigenvalue ({lo:g}) gives no time range; "
                          "compute more eigenpairs or pass t")
     return np.geomspace(LN10_4 / hi, LN10_4 / lo, int(n))
 
@@ -69,7 +70,7 @@ def hks(basis: Basis, t=None, *, n_times: int = 100, scaled: bool = False,
     if scaled:
         trace = heat_trace(basis, t, exclude_constant=exclude_constant)
         if not trace.all():
-            raise ValueError(f"the heat trace underflows to 0 at t = {t[trace == 0][:3]}: "
+            raise InputError(f"the heat trace underflows to 0 at t = {t[trace == 0][:3]}: "
                              "times too large for scaling")
         out /= trace
     return out

@@ -34,6 +34,7 @@ from scipy.interpolate import BSpline
 from scipy.optimize import minimize
 from sklearn.exceptions import NotFittedError
 
+from ..errors import InputError
 from ..filters import SpectralFilter
 from ..io_safety import atomic_write
 from ..spectrum.basis import Basis
@@ -45,9 +46,9 @@ _FORMAT = "specgeo-learned-descriptor-1"
 def spline_knots(lambda_max: float, n_basis: int) -> np.ndarray:
     """The clamped uniform knot vector of ``n_basis`` cubic B-splines on ``[0, lambda_max]``."""
     if not (np.isfinite(lambda_max) and lambda_max > 0):
-        raise ValueError(f"lambda_max must be positive and finite, got {lambda_max}")
+        raise InputError(f"lambda_max must be positive and finite, got {lambda_max}")
     if int(n_basis) != n_basis or n_basis < 4:
-        raise ValueError(f"n_basis must be an integer ≥ 4 (cubic splines), got {n_basis}")
+        raise InputError(f"n_basis must be an integer ≥ 4 (cubic splines), got {n_basis}")
     inner = np.linspace(0.0, lambda_max, int(n_basis) - 2)
     return np.concatenate([[0.0] * 3, inner, [lambda_max] * 3])
 
@@ -56,7 +57,7 @@ def spline_values(lam, knots) -> np.ndarray:
     """``β_m(λ)`` (len(λ), M) for the knot vector of :func:`spline_knots`; 0 beyond its end."""
     lam = np.asarray(lam, dtype=np.float64)
     if lam.ndim != 1 or (lam < 0).any() or not np.isfinite(lam).all():
-        raise ValueError("eigenvalues must be a finite, non-negative 1-D array")
+        raise InputError("eigenvalues must be a finite, non-negative 1-D array")
     out = np.zeros((len(lam), len(knots) - 4))
     inside = lam <= knots[-1]
     if inside.any():
@@ -73,21 +74,21 @@ def _pairs(pairs):
     out = []
     for item in pairs:
         if len(item) not in (2, 3):
-            raise ValueError("each training pair is (basis_X, basis_Y) or (basis_X, basis_Y, T)")
+            raise InputError("each training pair is (basis_X, basis_Y) or (basis_X, basis_Y, T)")
         bx, by = check_basis(item[0]), check_basis(item[1])
         T = item[2] if len(item) == 3 else None
         if T is None:
             if bx.n != by.n:
-                raise ValueError(f"identity correspondence needs equal vertex counts, got "
+                raise InputError(f"identity correspondence needs equal vertex counts, got "
                                  f"{bx.n} and {by.n}; pass a PointMap")
             idx = np.arange(bx.n)
         else:
             if T.n_source != bx.n or T.n_target != by.n:
-                raise ValueError(f"{T} does not fit bases of {bx.n} and {by.n} vertices")
+                raise InputError(f"{T} does not fit bases of {bx.n} and {by.n} vertices")
             idx = T.indices
         out.append((bx, by, idx))
     if not out:
-        raise ValueError("fit needs at least one corresponding pair")
+        raise InputError("fit needs at least one corresponding pair")
     return out
 
 
@@ -113,15 +114,15 @@ class LearnedDescriptor:
                  mu: float = 0.5, n_samples: int = 2000, max_iter: int = 300, seed: int = 0):
         spline_knots(1.0, n_basis)                               # validates n_basis
         if int(n_out) != n_out or n_out < 1:
-            raise ValueError(f"n_out must be a positive integer, got {n_out}")
+            raise InputError(f"n_out must be a positive integer, got {n_out}")
         if n_out > n_basis:
-            raise ValueError(f"n_out = {n_out} exceeds n_basis = {n_basis}")
+            raise InputError(f"n_out = {n_out} exceeds n_basis = {n_basis}")
         if not margin > 0:
-            raise ValueError(f"margin must be positive, got {margin}")
+            raise InputError(f"margin must be positive, got {margin}")
         if not 0 < mu < 1:
-            raise ValueError(f"mu must be in (0, 1), got {mu}")
+            raise InputError(f"mu must be in (0, 1), got {mu}")
         if not (int(n_samples) == n_samples >= 1 and int(max_iter) == max_iter >= 1):
-            raise ValueError("n_samples and max_iter must be positive integers")
+            raise InputError("n_samples and max_iter must be positive integers")
         self.n_basis, self.n_out = int(n_basis), int(n_out)
         self.margin, self.mu = float(margin), float(mu)
         self.n_samples, self.max_iter, self.seed = int(n_samples), int(max_iter), seed
@@ -154,7 +155,7 @@ class LearnedDescriptor:
         ``spectral_descriptor(basis, model.filter(area))`` equals :meth:`transform`."""
         self._check_fitted()
         if not area > 0:
-            raise ValueError(f"area must be positive, got {area}")
+            raise InputError(f"area must be positive, got {area}")
         W, knots = self.coef_, self.knots_
         return SpectralFilter(lambda lam: area * spline_values(area * lam, knots) @ W.T,
                               "learned", {"area": area, "n_basis": self.n_basis},
@@ -198,7 +199,7 @@ class LearnedDescriptor:
         pos, neg = self._differences(pairs, knots, rng)
         scale = np.sqrt(np.mean(neg * neg, axis=0))
         if not (scale > 0).all():
-            raise ValueError("a spline feature is identically zero on the training shapes "
+            raise InputError("a spline feature is identically zero on the training shapes "
                              "(too few eigenpairs for n_basis splines)")
         pos, neg = pos / scale, neg / scale
         s_pos, s_neg = pos.T @ pos / len(pos), neg.T @ neg / len(neg)
@@ -233,7 +234,7 @@ class LearnedDescriptor:
         """Read a model written by :meth:`save`."""
         with np.load(path, allow_pickle=False) as f:
             if "format" not in f or str(f["format"]) != _FORMAT:
-                raise ValueError(f"{path}: not a specgeo learned-descriptor file")
+                raise InputError(f"{path}: not a specgeo learned-descriptor file")
             coef, knots, hyper, loss = f["coef"], f["knots"], f["hyper"], f["loss"]
         model = cls(coef.shape[1], coef.shape[0], margin=hyper[0], mu=hyper[1],
                     n_samples=int(hyper[2]), max_iter=int(hyper[3]))

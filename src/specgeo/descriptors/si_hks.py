@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError, SpectrumError
 from ..spectrum.basis import Basis
 from .hks import hks
 
@@ -39,7 +40,7 @@ def default_tau(basis: Basis, alpha: float = 2.0) -> np.ndarray:
     """The default τ grid of a basis: :data:`DEFAULT_TAU` shifted to ``log_α(10⁻²/λ_k)``."""
     top = float(np.max(basis.eigenvalues))
     if not top > 0:
-        raise ValueError("the SI-HKS default grid needs a positive eigenvalue")
+        raise SpectrumError("the SI-HKS default grid needs a positive eigenvalue")
     return DEFAULT_TAU + np.log(DEFAULT_START / top) / np.log(alpha)
 
 
@@ -50,19 +51,19 @@ def si_hks(basis: Basis, *, alpha: float = 2.0, log_t=None, n_freq: int = 6) -> 
 
     ``log_t`` is the grid of τ = log_α t (uniform, increasing; default :func:`default_tau`)."""
     if not (np.isfinite(alpha) and alpha > 1):
-        raise ValueError(f"alpha must be a finite number > 1, got {alpha}")
+        raise InputError(f"alpha must be a finite number > 1, got {alpha}")
     tau = default_tau(basis, alpha) if log_t is None else np.asarray(log_t, dtype=np.float64)
     if tau.ndim != 1 or len(tau) < 3:
-        raise ValueError("log_t must be a 1-D grid of at least 3 values")
+        raise InputError("log_t must be a 1-D grid of at least 3 values")
     step = np.diff(tau)
     if not (step[0] > 0 and np.allclose(step, step[0], rtol=1e-9, atol=0)):
-        raise ValueError("log_t must be increasing and uniformly spaced (the DFT needs it)")
+        raise InputError("log_t must be increasing and uniformly spaced (the DFT needs it)")
     n_bins = len(tau) // 2  # rfft of the len(tau) − 1 differences has ⌊(len−1)/2⌋ + 1 bins
     if int(n_freq) != n_freq or not 1 <= n_freq <= n_bins:
-        raise ValueError(f"n_freq must be an integer in [1, {n_bins}], got {n_freq}")
+        raise InputError(f"n_freq must be an integer in [1, {n_bins}], got {n_freq}")
     h = hks(basis, t=alpha**tau, exclude_constant=False)
     if not (h > 0).all():
-        raise ValueError("the HKS vanishes at some vertex and time (a basis without zero "
+        raise InputError("the HKS vanishes at some vertex and time (a basis without zero "
                          "modes, e.g. Dirichlet, or times too large): log HKS is undefined")
     return np.abs(np.fft.rfft(np.diff(np.log(h), axis=1), axis=1))[:, :int(n_freq)]
 

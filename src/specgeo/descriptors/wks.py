@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError, SpectrumError
 from ..filters import wave
 from ..spectrum.basis import Basis
 from .filter_bank import check_basis, spectral_descriptor
@@ -24,7 +25,7 @@ def _log_range(eigenvalues) -> tuple[float, float]:
     lam = np.asarray(eigenvalues, dtype=np.float64)
     pos = lam[lam > 0]
     if len(pos) < 2 or not pos.max() > pos.min():
-        raise ValueError("the WKS needs at least two distinct positive eigenvalues")
+        raise SpectrumError("the WKS needs at least two distinct positive eigenvalues")
     return float(np.log(pos.min())), float(np.log(pos.max()))
 
 
@@ -35,9 +36,9 @@ def wks_energies(eigenvalues, n_energies: int = 100, *,
     docstring)."""
     n = n_energies
     if int(n) != n or n < 1:
-        raise ValueError(f"n_energies must be a positive integer, got {n}")
+        raise InputError(f"n_energies must be a positive integer, got {n}")
     if not 0 < variance < n / 4:
-        raise ValueError(f"variance must be in (0, n/4) = (0, {n / 4:g}) so that the energy "
+        raise InputError(f"variance must be in (0, n/4) = (0, {n / 4:g}) so that the energy "
                          f"range [e_min + 2σ, e_max − 2σ] is not empty, got {variance}")
     e_min, e_max = _log_range(eigenvalues)
     sigma = variance * (e_max - e_min) / n
@@ -57,13 +58,13 @@ def wks(basis: Basis, energies=None, *, n_energies: int = 100, sigma: float | No
     else:
         e = np.atleast_1d(np.asarray(energies, dtype=np.float64))
         if e.ndim != 1 or not np.isfinite(e).all():
-            raise ValueError("energies must be a finite 1-D array")
+            raise InputError("energies must be a finite 1-D array")
         s = variance * (e_max - e_min) / len(e)
     s = s if sigma is None else float(sigma)
     g = wave(e, s)
     norm = g(basis.eigenvalues).sum(axis=0)
     if not norm.all():
-        raise ValueError(f"C_e is infinite: energies {e[norm == 0][:3]} lie too far from the "
+        raise InputError(f"C_e is infinite: energies {e[norm == 0][:3]} lie too far from the "
                          f"log-spectrum [{e_min:.3g}, {e_max:.3g}] for σ = {s:.3g}")
     return spectral_descriptor(basis, g) / norm
 
