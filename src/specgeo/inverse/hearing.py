@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError, SpectrumError
 from ..mesh.core import Mesh
 
 BOUNDARIES = ("dirichlet", "neumann", "closed")
@@ -57,16 +58,16 @@ class HeardInvariants:
 
 def _check(eigenvalues, boundary: str, minimum: int) -> np.ndarray:
     if boundary not in BOUNDARIES:
-        raise ValueError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
+        raise InputError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
     lam = np.sort(np.asarray(eigenvalues, dtype=np.float64).ravel())
     if not np.isfinite(lam).all():
-        raise ValueError("eigenvalues must be finite")
+        raise InputError("eigenvalues must be finite")
     if len(lam) < minimum:
-        raise ValueError(f"need at least {minimum} eigenvalues, got {len(lam)}")
+        raise SpectrumError(f"need at least {minimum} eigenvalues, got {len(lam)}")
     if lam[0] < -1e-8 * lam[-1]:
-        raise ValueError(f"eigenvalues must be ≥ 0 (the −Δ convention), got {lam[0]}")
+        raise SpectrumError(f"eigenvalues must be ≥ 0 (the −Δ convention), got {lam[0]}")
     if boundary == "dirichlet" and lam[0] <= 0:
-        raise ValueError("a Dirichlet spectrum has no zero eigenvalue")
+        raise SpectrumError("a Dirichlet spectrum has no zero eigenvalue")
     return np.maximum(lam, 0.0)
 
 
@@ -75,7 +76,7 @@ def heat_trace(eigenvalues, t) -> np.ndarray:
     lam = np.asarray(eigenvalues, dtype=np.float64).ravel()
     t = np.asarray(t, dtype=np.float64)
     if (t <= 0).any() or not np.isfinite(t).all():
-        raise ValueError("t must be positive and finite")
+        raise InputError("t must be positive and finite")
     return np.exp(-np.multiply.outer(t, lam)).sum(axis=-1)
 
 
@@ -84,7 +85,7 @@ def corner_constant(angles) -> float:
     ``Σ (π² − θ²)/(24πθ)`` (van den Berg & Srisatkunarajah 1988); π/2 corners give 1/16."""
     th = np.asarray(angles, dtype=np.float64)
     if not ((th > 0) & (th < 2 * np.pi)).all():
-        raise ValueError("corner angles must lie in (0, 2π)")
+        raise InputError("corner angles must lie in (0, 2π)")
     return float(((np.pi**2 - th**2) / (24 * np.pi * th)).sum())
 
 
@@ -117,7 +118,7 @@ def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", *, window=(1
     lam = _check(eigenvalues, boundary, 10)
     c1, c2 = (float(w) for w in window)
     if not 0 < c1 < c2:
-        raise ValueError(f"window must satisfy 0 < c1 < c2, got {window}")
+        raise InputError(f"window must satisfy 0 < c1 < c2, got {window}")
     t = np.geomspace(c1, c2, int(n_times)) / lam[-1]
     z = heat_trace(lam, t)
     sign = -1.0 if boundary == "dirichlet" else 1.0
@@ -157,7 +158,7 @@ def hear(mesh: Mesh, k: int = 200, *, boundary: str | None = None,
     if boundary is None:
         boundary = "dirichlet"
     if boundary not in ("dirichlet", "neumann"):
-        raise ValueError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
+        raise InputError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
     op = cotan_laplacian(mesh, mass=mass, boundary="neumann" if closed else boundary)
     lam = eigenbasis(op, min(int(k), len(op.free))).eigenvalues
     return heat_trace_invariants(lam, "closed" if closed else boundary)
@@ -186,7 +187,7 @@ def eigenvalues_needed(eigenvalues, estimate, ok, *, ks=None) -> int | None:
     lam = np.asarray(eigenvalues, dtype=np.float64).ravel()
     ks = np.arange(10, len(lam) + 1, 10) if ks is None else np.asarray(ks, dtype=int)
     if len(ks) == 0 or ks.min() < 1 or ks.max() > len(lam):
-        raise ValueError(f"ks must lie in [1, {len(lam)}]")
+        raise InputError(f"ks must lie in [1, {len(lam)}]")
     good = np.array([bool(ok(estimate(lam[:k]))) for k in ks])
     bad = np.flatnonzero(~good)
     if len(bad) == 0:

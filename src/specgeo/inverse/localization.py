@@ -46,6 +46,7 @@ from scipy.sparse.csgraph import dijkstra
 from threadpoolctl import threadpool_limits
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -136,16 +137,16 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
     else:
         mu = np.sort(np.asarray(part, dtype=np.float64).ravel())[:k]
         if len(mu) < k or not np.isfinite(mu).all() or (mu <= 0).any():
-            raise ValueError(f"part must be a Mesh or ≥ k = {k} positive eigenvalues")
+            raise InputError(f"part must be a Mesh or ≥ k = {k} positive eigenvalues")
         area = weyl_invariants(mu, "dirichlet").area if area is None else area
     if not (np.isfinite(area) and 0 < area < full.area):
-        raise ValueError(f"the part's area must lie in (0, {full.area:.4g}), got {area}")
+        raise InputError(f"the part's area must lie in (0, {full.area:.4g}), got {area}")
     tau = 100 * float(mu[-1]) if strength is None else float(strength)
     if not (np.isfinite(tau) and tau > mu[-1]):
-        raise ValueError(f"strength must exceed the largest target eigenvalue {mu[-1]:.4g}")
+        raise InputError(f"strength must exceed the largest target eigenvalue {mu[-1]:.4g}")
     for name, val in (("n_balls", n_balls), ("modes", modes)):
         if not (isinstance(val, (int, np.integer)) and val >= 1):
-            raise ValueError(f"{name} must be a positive integer, got {val!r}")
+            raise InputError(f"{name} must be a positive integer, got {val!r}")
     problem = SpectralProblem(full, mass=mass)
     X = torch.from_numpy(full.vertices.copy())
     op = cotan_laplacian(full, mass="lumped")
@@ -173,7 +174,7 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
     if init is not None:
         start = np.asarray(init, dtype=np.float64)
         if start.shape != (full.n_vertices,) or (start < 0).any() or (start > 1).any():
-            raise ValueError(f"init must be (n,) = ({full.n_vertices},) in [0, 1]")
+            raise InputError(f"init must be (n,) = ({full.n_vertices},) in [0, 1]")
         scores = []
     else:
         with threadpool_limits(1, user_api="blas"):

@@ -24,6 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from threadpoolctl import threadpool_limits
 
+from ..errors import InputError
 from ..linalg import factorize
 from ..operators.base import Operator
 from ..spectrum import Basis, fix_signs
@@ -35,7 +36,7 @@ METHODS = ("auto", "dense", "arpack")
 def _membership(region, n: int) -> np.ndarray:
     u = np.asarray(region, dtype=np.float64).ravel()
     if u.shape != (n,) or not np.isfinite(u).all() or (u < 0).any() or (u > 1).any():
-        raise ValueError(f"region must be (n,) = ({n},) with values in [0, 1] "
+        raise InputError(f"region must be (n,) = ({n},) with values in [0, 1] "
                          "(a boolean mask or a membership)")
     return u
 
@@ -60,7 +61,7 @@ def localized_harmonics(op: Operator, region, k: int, basis=None, *, strength=No
     ``info["outside"]`` = per-function energy ``Σ b(1−u)ψ²`` off the region.
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     n = op.n
     u = _membership(region, n)
     free = op.free
@@ -68,18 +69,18 @@ def localized_harmonics(op: Operator, region, k: int, basis=None, *, strength=No
     b = np.asarray(B.sum(axis=1)).ravel()
     area = float(b @ u[free])
     if area <= 0:
-        raise ValueError("the region is empty (no free vertex with positive membership)")
+        raise InputError("the region is empty (no free vertex with positive membership)")
     phi = np.zeros((len(free), 0)) if basis is None else \
         np.asarray(getattr(basis, "eigenvectors", basis), dtype=np.float64)
     if basis is not None:
         if phi.ndim != 2 or phi.shape[0] != n:
-            raise ValueError(f"basis must have {n} rows, got shape {phi.shape}")
+            raise InputError(f"basis must have {n} rows, got shape {phi.shape}")
         phi = phi[free]
     if not 1 <= k <= len(free) - phi.shape[1] - 2:
-        raise ValueError(f"k must be in [1, {len(free) - phi.shape[1] - 2}], got {k}")
+        raise InputError(f"k must be in [1, {len(free) - phi.shape[1] - 2}], got {k}")
     mu = 100 * 4 * np.pi * k / area if strength is None else float(strength)
     if not (np.isfinite(mu) and mu > 0):
-        raise ValueError(f"strength must be positive, got {strength}")
+        raise InputError(f"strength must be positive, got {strength}")
     H = (L + sp.diags(mu * b * (1 - u[free]))).tocsr()
     X, Y = B @ phi, H @ phi
     G = phi.T @ Y

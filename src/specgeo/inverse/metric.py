@@ -37,7 +37,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import least_squares
 
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, InputError, SpectrumError
 from ..mesh.core import Mesh
 
 
@@ -57,7 +57,7 @@ def with_edge_lengths(mesh: Mesh, lengths) -> Mesh:
     """The mesh's connectivity with the intrinsic metric given by (E,) edge lengths."""
     lengths = np.asarray(lengths, dtype=np.float64)
     if lengths.shape != (len(mesh.edges),):
-        raise ValueError(f"need {len(mesh.edges)} edge lengths, got shape {lengths.shape}")
+        raise InputError(f"need {len(mesh.edges)} edge lengths, got shape {lengths.shape}")
     return Mesh(mesh.vertices, mesh.faces, face_lengths=lengths[face_edges(mesh)])
 
 
@@ -65,7 +65,7 @@ def _check_connectivity(mesh: Mesh) -> None:
     if not isinstance(mesh, Mesh):
         raise TypeError(f"expected a Mesh (the connectivity), got {type(mesh).__name__}")
     if (mesh.edge_face_counts > 2).any():
-        raise ValueError("the connectivity has non-manifold edges")
+        raise InputError("the connectivity has non-manifold edges")
 
 
 def metric_from_operator(mesh: Mesh, stiffness, mass) -> np.ndarray:
@@ -101,7 +101,7 @@ def metric_from_operator(mesh: Mesh, stiffness, mass) -> np.ndarray:
     normal = (system.T @ system).tocsc()
     area = spla.spsolve(normal, system.T @ rhs)
     if not (np.isfinite(area).all() and (area > 0).all()):
-        raise ValueError("the mass matrix gives non-positive face areas: not an FEM mass of "
+        raise InputError("the mass matrix gives non-positive face areas: not an FEM mass of "
                          "this connectivity")
     # squared lengths: −L_e = Σ_f (s_i + s_j − s_e) / (8 A_f), e opposite corner k of f
     r, c, v = [], [], []
@@ -116,7 +116,7 @@ def metric_from_operator(mesh: Mesh, stiffness, mass) -> np.ndarray:
     weights = -np.asarray(L[edges[:, 0], edges[:, 1]]).ravel()
     squared = _squared_lengths(cot_system, weights, fe, area)
     if not (np.isfinite(squared).all() and (squared > 0).all()):
-        raise ValueError("the stiffness matrix gives non-positive squared edge lengths: not a "
+        raise InputError("the stiffness matrix gives non-positive squared edge lengths: not a "
                          "cotangent matrix of this connectivity")
     return np.sqrt(squared)
 
@@ -274,12 +274,12 @@ def metric_from_eigenpairs(mesh: Mesh, eigenvalues, eigenvectors, *, initial=Non
     phi = np.asarray(eigenvectors, dtype=np.float64)
     n = mesh.n_vertices
     if lam.ndim != 1 or phi.shape != (n, len(lam)):
-        raise ValueError(f"need (k,) eigenvalues and ({n}, k) eigenvectors, got {lam.shape} "
+        raise InputError(f"need (k,) eigenvalues and ({n}, k) eigenvectors, got {lam.shape} "
                          f"and {phi.shape}")
     if not (np.isfinite(lam).all() and np.isfinite(phi).all()):
-        raise ValueError("eigenpairs must be finite")
+        raise InputError("eigenpairs must be finite")
     if np.any(np.diff(lam) < -1e-9 * max(1.0, np.abs(lam).max())) or lam[0] < -1e-8 * lam.max():
-        raise ValueError("eigenvalues must be non-negative and ascending")
+        raise SpectrumError("eigenvalues must be non-negative and ascending")
     k = len(lam)
     if k == n:
         inv = np.linalg.inv(phi)
@@ -291,7 +291,7 @@ def metric_from_eigenpairs(mesh: Mesh, eigenvalues, eigenvectors, *, initial=Non
         initial = np.full(len(mesh.edges), side)
     initial = np.asarray(initial, dtype=np.float64)
     if initial.shape != (len(mesh.edges),) or not (initial > 0).all():
-        raise ValueError(f"initial must be {len(mesh.edges)} positive edge lengths")
+        raise InputError(f"initial must be {len(mesh.edges)} positive edge lengths")
     u0 = 2.0 * np.log(initial)
     problem = _Residual(mesh, lam, phi, damping, u0)
     fit = least_squares(problem, u0, jac=problem.jacobian, method="trf", tr_solver="lsmr",

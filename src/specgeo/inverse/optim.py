@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize as scipy_minimize
 
+from ..errors import InputError
+
 OPTIMIZERS = ("adam", "lbfgs")
 
 
@@ -20,7 +22,7 @@ def minimize(value_and_grad, x, steps, optimizer, lr, record, bounds=None):
     (iteration 0) and every iterate; returns the last iterate.  ``bounds`` (lo, hi)
     applies to every entry (Adam projects each step onto the box)."""
     if optimizer not in OPTIMIZERS:
-        raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
+        raise InputError(f"optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
     loss, g, state = value_and_grad(x)
     record(0, loss, state)
     if optimizer == "adam":

@@ -32,6 +32,7 @@ import scipy.sparse as sp
 import torch
 from threadpoolctl import threadpool_limits
 
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..operators.base import Operator
 from ..spectrum import eigenbasis
@@ -66,16 +67,16 @@ class SpectralProblem:
             n_vertices, faces = faces.n_vertices, faces.faces
         f = np.array(faces, dtype=np.int64)  # a writable copy (torch indexes with it)
         if n_vertices is None:
-            raise ValueError("n_vertices is required when faces is an array")
+            raise InputError("n_vertices is required when faces is an array")
         if (f.ndim != 2 or f.shape[1] != 3 or f.min(initial=0) < 0
                 or f.max(initial=0) >= n_vertices):
-            raise ValueError(f"faces must be (m, 3) indices in [0, {n_vertices})")
+            raise InputError(f"faces must be (m, 3) indices in [0, {n_vertices})")
         if mass not in MASSES:
-            raise ValueError(f"mass must be one of {MASSES}, got {mass!r}")
+            raise InputError(f"mass must be one of {MASSES}, got {mass!r}")
         self.faces, self.n, self.mass = f, int(n_vertices), mass
         c = np.zeros(self.n, bool) if constrained is None else np.asarray(constrained, bool)
         if c.shape != (self.n,):
-            raise ValueError(f"constrained must be a boolean array of shape ({self.n},)")
+            raise InputError(f"constrained must be a boolean array of shape ({self.n},)")
         referenced = np.zeros(self.n, bool)
         referenced[f.ravel()] = True
         self.constrained = c | ~referenced
@@ -107,7 +108,7 @@ class SpectralProblem:
         c = np.zeros(mesh.n_vertices, bool)
         c[mesh.boundary_vertices] = True
         if not c.any():
-            raise ValueError("Dirichlet condition on a closed mesh (no boundary vertices)")
+            raise InputError("Dirichlet condition on a closed mesh (no boundary vertices)")
         return cls(mesh, mass=mass, constrained=c)
 
     @property
@@ -117,7 +118,7 @@ class SpectralProblem:
     # ------------------------------------------------------------------ assembly
     def _geometry(self, X: torch.Tensor):
         if X.ndim != 2 or X.shape != (self.n, X.shape[1]) or X.shape[1] not in (2, 3):
-            raise ValueError(f"positions must be a ({self.n}, 2|3) tensor, got {tuple(X.shape)}")
+            raise InputError(f"positions must be a ({self.n}, 2|3) tensor, got {tuple(X.shape)}")
         v = X[self.faces]  # (m, 3, d)
         e = torch.stack([v[:, 2] - v[:, 1], v[:, 0] - v[:, 2], v[:, 1] - v[:, 0]], dim=1)
         sq = (e * e).sum(-1)  # (m, 3) squared length opposite each corner
@@ -156,7 +157,7 @@ class SpectralProblem:
         """Per-face-corner-pair values of ``B_v`` (see operators.hamiltonian): consistent
         ``∫ v φ_a φ_b`` for fem, ``diag(b·v)`` for lumped."""
         if v.shape != (self.n,):
-            raise ValueError(f"potential must have shape ({self.n},), got {tuple(v.shape)}")
+            raise InputError(f"potential must have shape ({self.n},), got {tuple(v.shape)}")
         vf = v[self.faces]  # (m, 3)
         total = vf.sum(1, keepdim=True)
         if self.mass == "lumped":
@@ -192,9 +193,9 @@ class SpectralProblem:
         torch tensor; ``method``: ``"auto"`` (dense up to 200 free vertices), ``"dense"``,
         ``"sparse"`` (see the module docstring)."""
         if method not in METHODS:
-            raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+            raise InputError(f"method must be one of {METHODS}, got {method!r}")
         if not 1 <= k <= self.n_free - 2:
-            raise ValueError(f"k must be in [1, {self.n_free - 2}], got {k}")
+            raise InputError(f"k must be in [1, {self.n_free - 2}], got {k}")
         if method == "auto":
             method = "dense" if self.n_free <= DENSE_LIMIT else "sparse"
         if method == "dense":
