@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..operators.cotangent import cotan_laplacian
 from ..spectrum import Basis, eigenbasis
@@ -13,11 +14,11 @@ def coordinates(shape, n: int | None = None) -> np.ndarray:
     """(n, 3) float coordinates of a :class:`Mesh` or an array, validated."""
     x = np.asarray(shape.vertices if isinstance(shape, Mesh) else shape, dtype=np.float64)
     if x.ndim != 2 or x.shape[1] != 3:
-        raise ValueError(f"coordinates must be (n, 3), got {x.shape}")
+        raise InputError(f"coordinates must be (n, 3), got {x.shape}")
     if n is not None and len(x) != n:
-        raise ValueError(f"coordinates have {len(x)} rows, the basis/mesh has {n} vertices")
+        raise InputError(f"coordinates have {len(x)} rows, the basis/mesh has {n} vertices")
     if not np.isfinite(x).all():
-        raise ValueError("coordinates contain non-finite values")
+        raise InputError("coordinates contain non-finite values")
     return x
 
 
@@ -49,13 +50,13 @@ def basis_of(mesh, k: int, basis: Basis | None = None) -> Basis:
         raise TypeError(f"basis must be a Basis, got {type(basis).__name__}")
     n = mesh.n_vertices if isinstance(mesh, Mesh) else len(mesh)
     if basis.n != n:
-        raise ValueError(f"basis has {basis.n} vertices, the shape has {n}")
+        raise InputError(f"basis has {basis.n} vertices, the shape has {n}")
     if k > basis.k:
-        raise ValueError(f"k = {k} exceeds the {basis.k} eigenpairs of the basis")
+        raise InputError(f"k = {k} exceeds the {basis.k} eigenpairs of the basis")
     return basis.truncate(k) if k < basis.k else basis
 
 
 def check_k(k, name: str = "k", low: int = 1) -> int:
     if isinstance(k, bool) or int(k) != k or k < low:
-        raise ValueError(f"{name} must be an integer ≥ {low}, got {k!r}")
+        raise InputError(f"{name} must be an integer ≥ {low}, got {k!r}")
     return int(k)

@@ -47,7 +47,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._deprecation import deprecated_signature
-from ..errors import CompressedFormatError, MeshError
+from ..errors import CompressedFormatError, InputError, MeshError
 from ..io_safety import atomic_write
 from ..linalg import factorize
 from ..mesh.core import Mesh
@@ -98,7 +98,7 @@ def combinatorial_basis(mesh: Mesh, k: int, *, method: str = "auto") -> Basis:
     n = mesh.n_vertices
     k = check_k(k)
     if k > n:
-        raise ValueError(f"k = {k} exceeds the {n} vertices")
+        raise InputError(f"k = {k} exceeds the {n} vertices")
     op = graph_laplacian(mesh)
     guard = max(8, k // 10)
     while True:
@@ -130,7 +130,7 @@ def _bands(k: int) -> np.ndarray:
 def _check_bits(bits) -> int:
     b = check_k(bits, "bits")
     if b > MAX_BITS:
-        raise ValueError(f"bits must be ≤ {MAX_BITS}, got {b}")
+        raise InputError(f"bits must be ≤ {MAX_BITS}, got {b}")
     return b
 
 
@@ -380,7 +380,7 @@ def farthest_points(vertices, count: int, start: int = 0) -> np.ndarray:
     x = coordinates(vertices)
     count = check_k(count, "count")
     if count > len(x):
-        raise ValueError(f"count = {count} exceeds the {len(x)} vertices")
+        raise InputError(f"count = {count} exceeds the {len(x)} vertices")
     idx = [int(start)]
     d = np.linalg.norm(x - x[start], axis=1)
     for _ in range(count - 1):

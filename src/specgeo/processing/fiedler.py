@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._deprecation import deprecated_signature
-from ..errors import OperatorError
+from ..errors import InputError, OperatorError
 from ..filters import commute_time
 from ..kernels.truncated import embedding, zero_modes
 from ..mesh.core import Mesh
@@ -31,7 +31,7 @@ def _basis(mesh, k: int, op: Operator | None, basis: Basis | None) -> Basis:
             raise TypeError(f"expected a Mesh, got {type(mesh).__name__}")
         basis = eigenbasis(op if op is not None else cotan_laplacian(mesh), k)
     elif basis.k < k:
-        raise ValueError(f"the basis has {basis.k} eigenpairs, {k} are needed")
+        raise InputError(f"the basis has {basis.k} eigenpairs, {k} are needed")
     nz = zero_modes(basis)
     if nz != 1:
         raise OperatorError(f"the operator has {nz} zero eigenvalues: the shape has {nz} "
@@ -54,7 +54,7 @@ def fiedler_order(mesh: Mesh, *, op: Operator | None = None,
 def _order(mesh: Mesh, order) -> np.ndarray:
     o = np.asarray(order)
     if o.shape != (mesh.n_vertices,) or not np.array_equal(np.sort(o), np.arange(len(o))):
-        raise ValueError(f"order must be a permutation of the {mesh.n_vertices} vertices")
+        raise InputError(f"order must be a permutation of the {mesh.n_vertices} vertices")
     return o
 
 

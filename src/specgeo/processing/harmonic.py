@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..spectrum import Basis
 from ._common import basis_of, check_k, coordinates, like
 
@@ -25,9 +26,9 @@ def _field(basis: Basis, f) -> np.ndarray:
         raise TypeError(f"expected a Basis, got {type(basis).__name__}")
     f = np.asarray(f, dtype=np.float64)
     if f.ndim not in (1, 2) or f.shape[0] != basis.n:
-        raise ValueError(f"f must be (n,) or (n, c) with n = {basis.n}, got {f.shape}")
+        raise InputError(f"f must be (n,) or (n, c) with n = {basis.n}, got {f.shape}")
     if not np.isfinite(f).all():
-        raise ValueError("f contains non-finite values")
+        raise InputError("f contains non-finite values")
     return f
 
 
@@ -40,10 +41,10 @@ def synthesis(basis: Basis, coefficients, k: int | None = None) -> np.ndarray:
     """Inverse MHT ``Σ_{i<k} f̂_i φ_i`` of (k,) or (k, c) coefficients (default: all)."""
     c = np.asarray(coefficients, dtype=np.float64)
     if c.ndim not in (1, 2) or c.shape[0] != basis.k:
-        raise ValueError(f"coefficients must be (k,) or (k, c) with k = {basis.k}, got {c.shape}")
+        raise InputError(f"coefficients must be (k,) or (k, c) with k = {basis.k}, got {c.shape}")
     k = basis.k if k is None else check_k(k)
     if k > basis.k:
-        raise ValueError(f"k = {k} exceeds the {basis.k} eigenpairs of the basis")
+        raise InputError(f"k = {k} exceeds the {basis.k} eigenpairs of the basis")
     return basis.eigenvectors[:, :k] @ c[:k]
 
 
@@ -61,13 +62,13 @@ def band_energy(basis: Basis, f, bands=None) -> np.ndarray:
     if np.isscalar(bands):
         b = check_k(bands, "bands")
         if b > basis.k:
-            raise ValueError(f"{b} bands for {basis.k} eigenpairs")
+            raise InputError(f"{b} bands for {basis.k} eigenpairs")
         edges = np.linspace(0, basis.k, b + 1).round().astype(int)
     else:
         edges = np.asarray(bands)
         if (edges.ndim != 1 or len(edges) < 2 or edges.dtype.kind not in "iu" or edges[0] != 0
                 or edges[-1] != basis.k or np.any(np.diff(edges) <= 0)):
-            raise ValueError(f"bands must be increasing integer edges from 0 to {basis.k}, "
+            raise InputError(f"bands must be increasing integer edges from 0 to {basis.k}, "
                              f"got {bands!r}")
     return np.add.reduceat(per, edges[:-1])
 
@@ -89,7 +90,7 @@ def reconstruction_error(shape, ks, basis: Basis) -> np.ndarray:
     x = coordinates(shape, basis.n)
     ks = [check_k(k) for k in np.atleast_1d(ks)]
     if max(ks) > basis.k:
-        raise ValueError(f"k = {max(ks)} exceeds the {basis.k} eigenpairs of the basis")
+        raise InputError(f"k = {max(ks)} exceeds the {basis.k} eigenpairs of the basis")
     coef = basis.project(x)
     area = float(basis.mass.sum())
     out = np.empty(len(ks))

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..operators.cotangent import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -46,7 +47,7 @@ def _mesh(mesh) -> Mesh:
 def _target(mesh: Mesh, target_vertices) -> int:
     t = check_k(target_vertices, "target_vertices", low=4)
     if t >= mesh.n_vertices:
-        raise ValueError(f"target_vertices = {t} must be below the {mesh.n_vertices} vertices")
+        raise InputError(f"target_vertices = {t} must be below the {mesh.n_vertices} vertices")
     return t
 
 
@@ -278,7 +279,7 @@ def spectrum_change(fine: Mesh, coarse: Mesh, mapping, k: int = 20,
     k = check_k(k)
     m = np.asarray(mapping)
     if m.shape != (fine.n_vertices,) or m.min() < 0 or m.max() >= coarse.n_vertices:
-        raise ValueError("mapping must give a coarse vertex for every fine vertex")
+        raise InputError("mapping must give a coarse vertex for every fine vertex")
     bf = eigenbasis(cotan_laplacian(fine, mass=mass), k + 1)
     bc = eigenbasis(cotan_laplacian(coarse, mass=mass), k + 1)
     lf, lc = bf.eigenvalues[1:], bc.eigenvalues[1:]

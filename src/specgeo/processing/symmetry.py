@@ -37,6 +37,7 @@ from scipy.linalg import orthogonal_procrustes
 from scipy.spatial import cKDTree
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError, SpectrumError
 from ..filters import gps
 from ..kernels.truncated import embedding, zero_modes
 from ..mesh.core import Mesh
@@ -98,7 +99,7 @@ def sign_candidates(basis: Basis, k_search: int = 12, *, check: int = 30, beam: 
     k_search = check_k(k_search, "k_search")
     simple = simple_eigenvalues(basis, max(k_search, check_k(check, "check")), min_gap)
     if len(simple) < 2:
-        raise ValueError(f"only {len(simple)} simple eigenvalues (min_gap={min_gap}); compute "
+        raise SpectrumError(f"only {len(simple)} simple eigenvalues (min_gap={min_gap}); compute "
                          "more eigenpairs or lower min_gap")
     idx = simple[:k_search]
     e = basis.eigenvectors[:, simple] * np.sqrt(float(basis.mass.sum()))
@@ -168,7 +169,7 @@ def intrinsic_symmetry(mesh_or_basis, k_search: int = 8, *, k: int = 60, check: 
         if np.trace(C) <= phi.shape[1] - 2 and (best is None or resid < best[0]):
             best = (resid, Symmetry(T, signs, idx, score))
     if best is None:
-        raise ValueError("every candidate refined to the identity: no intrinsic symmetry found")
+        raise InputError("every candidate refined to the identity: no intrinsic symmetry found")
     return best[1]
 
 
@@ -187,7 +188,7 @@ def mirror_consensus(meshes, *, axis: int = 0, iterations: int = 10,
     if not meshes or any(not isinstance(m, Mesh) for m in meshes):
         raise TypeError("mirror_consensus takes a non-empty sequence of Meshes")
     if any(m.n_vertices != meshes[0].n_vertices for m in meshes):
-        raise ValueError("the registrations must have the same number of vertices")
+        raise InputError("the registrations must have the same number of vertices")
     flip = np.ones(3)
     flip[axis] = -1.0
     Xs, cands = [], []

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..spectrum import Basis
 from ._common import basis_of, check_k, coordinates
@@ -30,7 +31,7 @@ def _pair(a, b) -> tuple[Mesh, Mesh]:
         if not isinstance(s, Mesh):
             raise TypeError(f"expected two Meshes, got {type(s).__name__}")
     if a.n_vertices != b.n_vertices or not np.array_equal(a.faces, b.faces):
-        raise ValueError("the two shapes must share one connectivity (same vertex count and "
+        raise InputError("the two shapes must share one connectivity (same vertex count and "
                          "the same face array)")
     return a, b
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..spectrum import Basis
 from ._common import check_k, coordinates
@@ -38,11 +39,11 @@ def _layout(mesh: Mesh, n_bits: int, band, basis: Basis | None):
     start, stop = check_k(start, "band start", low=0), check_k(stop, "band stop")
     r = (stop - start) // n_bits
     if r < 1 or stop > mesh.n_vertices:
-        raise ValueError(f"band [{start}, {stop}) cannot carry {n_bits} bits on a mesh of "
+        raise InputError(f"band [{start}, {stop}) cannot carry {n_bits} bits on a mesh of "
                          f"{mesh.n_vertices} vertices (need at least one coefficient per bit)")
     basis = combinatorial_basis(mesh, stop) if basis is None else basis
     if basis.n != mesh.n_vertices or basis.k < stop:
-        raise ValueError(f"the basis must hold {stop} eigenpairs on {mesh.n_vertices} vertices")
+        raise InputError(f"the basis must hold {stop} eigenpairs on {mesh.n_vertices} vertices")
     return n_bits, start, r, basis
 
 
@@ -58,9 +59,9 @@ def embed_watermark(mesh: Mesh, bits, *, key: int = 0, strength: float = 1e-3, b
     coefficient indices (default ``(1, 1 + 8·n_bits)``, after the centroid coefficient)."""
     b = np.asarray(bits)
     if b.ndim != 1 or not np.isin(b, (0, 1)).all():
-        raise ValueError("bits must be a 1-D sequence of 0s and 1s")
+        raise InputError("bits must be a 1-D sequence of 0s and 1s")
     if not (np.isfinite(strength) and strength > 0):
-        raise ValueError(f"strength must be finite and positive, got {strength}")
+        raise InputError(f"strength must be finite and positive, got {strength}")
     n_bits, start, r, basis = _layout(mesh, len(b), band, basis)
     alpha = strength * float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     delta = np.zeros((basis.k, 3))
@@ -85,7 +86,7 @@ def bit_error_rate(a, b) -> float:
     """Fraction of differing bits between two equal-length bit sequences."""
     a, b = np.asarray(a), np.asarray(b)
     if a.shape != b.shape or a.ndim != 1:
-        raise ValueError(f"bit sequences must be 1-D and equal in length, got {a.shape}, {b.shape}")
+        raise InputError(f"bit sequences must be 1-D and equal in length, got {a.shape}, {b.shape}")
     return float(np.mean(a != b))
 
 
