@@ -30,6 +30,7 @@ import numpy as np
 from scipy.spatial.distance import cdist, pdist
 from threadpoolctl import threadpool_limits
 
+from ..errors import InputError
 from ..io_safety import atomic_write
 from ..spectrum.basis import Basis
 
@@ -39,7 +40,7 @@ _VOCAB, _TFIDF, _CODES = "specgeo-vocabulary-1", "specgeo-tfidf-1", "specgeo-bin
 def _points(X, what="descriptors") -> np.ndarray:
     a = np.asarray(X, dtype=np.float64)
     if a.ndim != 2 or len(a) == 0 or not np.isfinite(a).all():
-        raise ValueError(f"{what} must be a finite, non-empty (n, d) array, got shape {a.shape}")
+        raise InputError(f"{what} must be a finite, non-empty (n, d) array, got shape {a.shape}")
     return a
 
 
@@ -54,7 +55,7 @@ def _save(path, fmt: str, params: dict, **arrays) -> Path:
 def _load(path, fmt: str):
     with np.load(path, allow_pickle=False) as z:
         if "format" not in z.files or str(z["format"]) != fmt:
-            raise ValueError(f"{path}: not a {fmt} file")
+            raise InputError(f"{path}: not a {fmt} file")
         return json.loads(str(z["params"])), {k: z[k] for k in z.files
                                                if k not in ("format", "params")}
 
@@ -75,11 +76,11 @@ class Vocabulary:
     def __init__(self, size: int = 48, sigma: float | None = None, max_points: int = 50000,
                  log: bool = False, random_state: int = 0):
         if int(size) != size or size < 1:
-            raise ValueError(f"size must be a positive integer, got {size}")
+            raise InputError(f"size must be a positive integer, got {size}")
         if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
-            raise ValueError(f"sigma must be positive, got {sigma}")
+            raise InputError(f"sigma must be positive, got {sigma}")
         if int(max_points) != max_points or max_points < size:
-            raise ValueError(f"max_points must be an integer ≥ size, got {max_points}")
+            raise InputError(f"max_points must be an integer ≥ size, got {max_points}")
         self.size, self.sigma, self.max_points = int(size), sigma, int(max_points)
         self.log, self.random_state = bool(log), int(random_state)
 
@@ -87,7 +88,7 @@ class Vocabulary:
         X = _points(X)
         if self.log:
             if not (X > 0).all():
-                raise ValueError("log=True needs positive descriptors")
+                raise InputError("log=True needs positive descriptors")
             X = np.log(X)
         return X
 
@@ -97,7 +98,7 @@ class Vocabulary:
 
         shapes = [descriptors] if isinstance(descriptors, np.ndarray) else list(descriptors)
         if not shapes:
-            raise ValueError("no descriptors to fit a vocabulary on")
+            raise InputError("no descriptors to fit a vocabulary on")
         rng = np.random.default_rng(self.random_state)
         per = max(1, self.max_points // len(shapes))
         pool = []
@@ -105,10 +106,10 @@ class Vocabulary:
             X = self._features(X)
             pool.append(X if len(X) <= per else X[np.sort(rng.choice(len(X), per, replace=False))])
         if len({X.shape[1] for X in pool}) != 1:
-            raise ValueError("the shapes' descriptors have different numbers of columns")
+            raise InputError("the shapes' descriptors have different numbers of columns")
         pool = np.vstack(pool)
         if len(pool) < self.size:
-            raise ValueError(f"{len(pool)} descriptors cannot make {self.size} words")
+            raise InputError(f"{len(pool)} descriptors cannot make {self.size} words")
         self.mean_ = pool.mean(axis=0)
         sd = pool.std(axis=0)
         self.scale_ = np.where(sd > 0, sd, 1.0)
@@ -126,14 +127,14 @@ class Vocabulary:
 
     def _check_fitted(self):
         if not hasattr(self, "words_"):
-            raise ValueError("the vocabulary is not fitted; call fit() or load()")
+            raise InputError("the vocabulary is not fitted; call fit() or load()")
 
     def assign(self, X) -> np.ndarray:
         """Soft assignment Θ, (n, V), rows summing to 1."""
         self._check_fitted()
         X = self._features(X)
         if X.shape[1] != self.words_.shape[1]:
-            raise ValueError(f"descriptors have {X.shape[1]} columns, the vocabulary "
+            raise InputError(f"descriptors have {X.shape[1]} columns, the vocabulary "
                              f"{self.words_.shape[1]}")
         Z = (X - self.mean_) / self.scale_
         d2 = cdist(Z, self.words_, "sqeuclidean")
@@ -144,16 +145,16 @@ class Vocabulary:
         """``f = Θᵀ a`` (V,): area-weighted word frequencies (``Σ f`` = total area)."""
         a = np.asarray(areas, dtype=np.float64)
         if a.shape != (len(X),) or (a < 0).any():
-            raise ValueError("areas must be (n,) non-negative vertex areas")
+            raise InputError("areas must be (n,) non-negative vertex areas")
         return self.assign(X).T @ a
 
     def spatial_bag_of_words(self, X, basis: Basis, t: float) -> np.ndarray:
         """``F = Pᵀ e^{−tΛ} P``, ``P = Φᵀ B Θ`` (V, V): word pairs weighted by the heat
         kernel."""
         if not isinstance(basis, Basis) or basis.n != len(X):
-            raise ValueError("basis must be the Basis of the shape the descriptors are on")
+            raise InputError("basis must be the Basis of the shape the descriptors are on")
         if not (np.isfinite(t) and t > 0):
-            raise ValueError(f"t must be positive, got {t}")
+            raise InputError(f"t must be positive, got {t}")
         P = basis.project(self.assign(X))
         return P.T @ (np.exp(-t * basis.eigenvalues)[:, None] * P)
 
@@ -177,14 +178,14 @@ class TfIdf:
 
     def __init__(self, presence: float = 0.0):
         if not presence >= 0:
-            raise ValueError(f"presence must be ≥ 0, got {presence}")
+            raise InputError(f"presence must be ≥ 0, got {presence}")
         self.presence = float(presence)
 
     @staticmethod
     def _tf(F) -> np.ndarray:
         F = _points(F, "bags of words")
         if (F < 0).any() or not (F.sum(axis=1) > 0).all():
-            raise ValueError("bags of words must be non-negative with a positive sum")
+            raise InputError("bags of words must be non-negative with a positive sum")
         return F / F.sum(axis=1, keepdims=True)
 
     def fit(self, F) -> TfIdf:
@@ -195,7 +196,7 @@ class TfIdf:
 
     def transform(self, F) -> np.ndarray:
         if not hasattr(self, "idf_"):
-            raise ValueError("TfIdf is not fitted; call fit() or load()")
+            raise InputError("TfIdf is not fitted; call fit() or load()")
         w = self._tf(F) * self.idf_
         return w / w.sum(axis=1, keepdims=True)
 
@@ -215,7 +216,7 @@ class BinaryCodes:
 
     def __init__(self, bits: int = 64, random_state: int = 0):
         if int(bits) != bits or bits < 1:
-            raise ValueError(f"bits must be a positive integer, got {bits}")
+            raise InputError(f"bits must be a positive integer, got {bits}")
         self.bits, self.random_state = int(bits), int(random_state)
 
     def fit(self, X) -> BinaryCodes:
@@ -227,7 +228,7 @@ class BinaryCodes:
     def encode(self, X) -> np.ndarray:
         """(m, ⌈bits/8⌉) uint8 codes."""
         if not hasattr(self, "planes_"):
-            raise ValueError("BinaryCodes is not fitted; call fit() or load()")
+            raise InputError("BinaryCodes is not fitted; call fit() or load()")
         X = _points(X, "vectors")
         return np.packbits((X - self.mean_) @ self.planes_.T > 0, axis=1)
 
@@ -248,7 +249,7 @@ def hamming(A, B) -> np.ndarray:
     A = np.atleast_2d(np.asarray(A, dtype=np.uint8))
     B = np.atleast_2d(np.asarray(B, dtype=np.uint8))
     if A.shape[1] != B.shape[1]:
-        raise ValueError(f"code lengths differ: {A.shape[1]} and {B.shape[1]} bytes")
+        raise InputError(f"code lengths differ: {A.shape[1]} and {B.shape[1]} bytes")
     return np.bitwise_count(A[:, None, :] ^ B[None, :, :]).sum(axis=2).astype(np.int64)
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError
 from ..io_safety import atomic_path, atomic_write
 
 RECALL = np.linspace(0.0, 1.0, 21)
@@ -35,18 +36,18 @@ def _check(distances, labels, queries):
     D = np.asarray(distances, dtype=np.float64)
     lab = np.asarray(labels)
     if D.ndim != 2 or D.shape[0] != D.shape[1]:
-        raise ValueError(f"distances must be a square (n, n) matrix, got {D.shape}")
+        raise InputError(f"distances must be a square (n, n) matrix, got {D.shape}")
     if lab.shape != (len(D),):
-        raise ValueError(f"labels must have one entry per shape ({len(D)}), got {lab.shape}")
+        raise InputError(f"labels must have one entry per shape ({len(D)}), got {lab.shape}")
     if np.isnan(D).any():
-        raise ValueError("distances contain NaN")
+        raise InputError("distances contain NaN")
     q = np.arange(len(D)) if queries is None else np.asarray(queries)
     if q.dtype == bool:
         if q.shape != (len(D),):
-            raise ValueError("a boolean query mask needs one entry per shape")
+            raise InputError("a boolean query mask needs one entry per shape")
         q = np.flatnonzero(q)
     if q.dtype.kind not in "iu" or (len(q) and (q.min() < 0 or q.max() >= len(D))):
-        raise ValueError("queries must be shape indices in range (or a boolean mask)")
+        raise InputError("queries must be shape indices in range (or a boolean mask)")
     return D, lab, q
 
 

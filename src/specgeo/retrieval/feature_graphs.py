@@ -19,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import InputError
+
 N_EIG = 6
 
 
@@ -28,9 +30,9 @@ def hks_extrema(adjacency, values, rings: int = 2, max_features: int = 50) -> np
     A = sp.csr_matrix(adjacency)
     v = np.asarray(values, dtype=np.float64)
     if A.shape != (len(v), len(v)) or v.ndim != 1 or not np.isfinite(v).all():
-        raise ValueError("adjacency must be (n, n) and values a finite (n,) array")
+        raise InputError("adjacency must be (n, n) and values a finite (n,) array")
     if int(rings) != rings or rings < 1 or int(max_features) != max_features or max_features < 1:
-        raise ValueError(f"rings and max_features must be positive integers, got {rings}, "
+        raise InputError(f"rings and max_features must be positive integers, got {rings}, "
                          f"{max_features}")
     hood = (A + sp.eye(len(v), format="csr")).astype(bool)
     reach = hood
@@ -52,11 +54,11 @@ def feature_graph_spectra(theta, heat, n_eig: int = N_EIG) -> np.ndarray:
     th = np.asarray(theta, dtype=np.float64)
     H = np.asarray(heat, dtype=np.float64)
     if th.ndim != 2 or H.shape != (len(th), len(th)):
-        raise ValueError(f"theta must be (f, V) and heat (f, f); got {th.shape}, {H.shape}")
+        raise InputError(f"theta must be (f, V) and heat (f, f); got {th.shape}, {H.shape}")
     if not (np.isfinite(th).all() and np.isfinite(H).all()):
-        raise ValueError("theta and heat must be finite")
+        raise InputError("theta and heat must be finite")
     if np.abs(H - H.T).max() > 1e-10 * max(np.abs(H).max(), 1e-300):
-        raise ValueError("the heat kernel matrix must be symmetric")
+        raise InputError("the heat kernel matrix must be symmetric")
     G = th.T[:, :, None] * H[None] * th.T[:, None, :]          # (V, f, f)
     ev = np.linalg.eigvalsh(0.5 * (G + G.transpose(0, 2, 1)))[:, ::-1]
     out = np.zeros((th.shape[1], int(n_eig)))
@@ -69,7 +71,7 @@ def distance(S1, S2) -> float:
     """``Σ_i ‖S_i(M₁) − S_i(M₂)‖₂`` over the words (rows)."""
     a, b = np.asarray(S1, dtype=np.float64), np.asarray(S2, dtype=np.float64)
     if a.shape != b.shape or a.ndim != 2:
-        raise ValueError(f"descriptors must be equal (V, n_eig) arrays, got {a.shape}, {b.shape}")
+        raise InputError(f"descriptors must be equal (V, n_eig) arrays, got {a.shape}, {b.shape}")
     return float(np.linalg.norm(a - b, axis=1).sum())
 
 

@@ -20,6 +20,7 @@ import numpy as np
 from scipy.spatial.distance import pdist
 
 from ..descriptors import gps
+from ..errors import InputError
 
 #: default ``r_max``: GPS norms of unit-area shapes with d = 15 lie mostly below this
 #: (measured on the generated collection: median 0.60, 97th percentile 1.08)
@@ -32,13 +33,13 @@ def d2_histograms(basis, d: int = 15, n_samples: int = 600, shells: int = 4, bin
     """The (shells(shells+1)/2, bins) GPS D2 histograms of a shape (module docstring)."""
     for name, v in (("d", d), ("n_samples", n_samples), ("shells", shells), ("bins", bins)):
         if int(v) != v or v < (2 if name == "n_samples" else 1):
-            raise ValueError(f"{name} must be a positive integer (n_samples ≥ 2), got {v}")
+            raise InputError(f"{name} must be a positive integer (n_samples ≥ 2), got {v}")
     if not (np.isfinite(r_max) and r_max > 0):
-        raise ValueError(f"r_max must be positive, got {r_max}")
+        raise InputError(f"r_max must be positive, got {r_max}")
     g = gps(basis, k=d)
     area = np.asarray(basis.mass.sum(axis=1)).ravel()
     if (area < 0).any() or not area.sum() > 0:
-        raise ValueError("vertex areas (row sums of the mass matrix) must be non-negative")
+        raise InputError("vertex areas (row sums of the mass matrix) must be non-negative")
     rng = np.random.default_rng(seed)
     n = min(int(n_samples), int(np.count_nonzero(area)))
     pick = rng.choice(len(area), size=n, replace=False, p=area / area.sum())
@@ -56,10 +57,10 @@ def distance(h1, h2, metric: str = "l1") -> float:
     """Distance between two histogram sets: ``l1`` (Σ|a − b|), ``l2`` or ``chi2``
     (``½ Σ (a − b)²/(a + b)``, empty bins skipped)."""
     if metric not in METRICS:
-        raise ValueError(f"metric must be one of {METRICS}, got {metric!r}")
+        raise InputError(f"metric must be one of {METRICS}, got {metric!r}")
     a, b = np.asarray(h1, dtype=np.float64).ravel(), np.asarray(h2, dtype=np.float64).ravel()
     if a.shape != b.shape:
-        raise ValueError(f"histogram shapes differ: {np.shape(h1)} and {np.shape(h2)}")
+        raise InputError(f"histogram shapes differ: {np.shape(h1)} and {np.shape(h2)}")
     if metric == "l1":
         return float(np.abs(a - b).sum())
     if metric == "l2":

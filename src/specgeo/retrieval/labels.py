@@ -17,6 +17,7 @@ import re
 from pathlib import Path
 
 from .._deprecation import deprecated_signature
+from ..errors import InputError
 
 
 def label_from_name(path) -> str:
@@ -35,14 +36,14 @@ def read_table(csv_path) -> dict[str, dict[str, str]]:
     with open(csv_path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     if not rows or not {"file", "label"} <= set(rows[0]):
-        raise ValueError(f"{csv_path}: a labels CSV needs a header with 'file' and 'label' "
+        raise InputError(f"{csv_path}: a labels CSV needs a header with 'file' and 'label' "
                          "columns")
     table = {}
     for i, r in enumerate(rows, start=2):
         if not r["file"] or not r["label"]:
-            raise ValueError(f"{csv_path}, line {i}: empty file or label")
+            raise InputError(f"{csv_path}, line {i}: empty file or label")
         if r["file"] in table:
-            raise ValueError(f"{csv_path}, line {i}: {r['file']!r} is listed twice")
+            raise InputError(f"{csv_path}, line {i}: {r['file']!r} is listed twice")
         table[r["file"]] = {k: (v or "") for k, v in r.items() if k is not None}
     return table
 
@@ -62,16 +63,16 @@ def labels_for(relpaths, csv_path=None, *, field: str = "label") -> list[str]:
     the default file-name rule.  A shape missing from the CSV raises ``ValueError``."""
     if csv_path is None:
         if field != "label":
-            raise ValueError(f"field {field!r} needs a labels CSV")
+            raise InputError(f"field {field!r} needs a labels CSV")
         return [label_from_name(p) for p in relpaths]
     table = read_table(csv_path)
     out = []
     for p in relpaths:
         row = lookup(table, p)
         if row is None:
-            raise ValueError(f"{csv_path}: no row for {p!r}")
+            raise InputError(f"{csv_path}: no row for {p!r}")
         if field not in row:
-            raise ValueError(f"{csv_path}: no column {field!r}")
+            raise InputError(f"{csv_path}: no column {field!r}")
         out.append(row[field])
     return out
 

@@ -38,7 +38,7 @@ from collections.abc import Callable, Iterable, Iterator
 
 from threadpoolctl import threadpool_limits
 
-from ..errors import MissingDependencyError, SpecgeoWarning
+from ..errors import InputError, MissingDependencyError, SpecgeoWarning
 
 
 def require_distributed() -> None:
@@ -82,8 +82,6 @@ def tls_security(ca_file=None, cert=None, key=None, config=None):
     import yaml
     from distributed.security import Security
 
-    from ..errors import InputError
-
     if config is not None:
         try:
             conf = yaml.safe_load(Path(config).read_text()) or {}
@@ -119,11 +117,11 @@ def run(fn: Callable, tasks: Iterable[tuple[str, tuple]], *, workers: int | None
     local cluster's dashboard (on an ephemeral loopback port) instead of stopping it."""
     tasks = list(tasks)
     if workers is not None and scheduler is not None:
-        raise ValueError("give either workers (a local cluster) or scheduler (an existing one)")
+        raise InputError("give either workers (a local cluster) or scheduler (an existing one)")
     if workers is not None and (int(workers) != workers or workers < 1):
-        raise ValueError(f"workers must be a positive integer, got {workers}")
+        raise InputError(f"workers must be a positive integer, got {workers}")
     if int(retries) != retries or retries < 0:
-        raise ValueError(f"retries must be a non-negative integer, got {retries}")
+        raise InputError(f"retries must be a non-negative integer, got {retries}")
     results = (_serial(fn, tasks) if (workers is None and scheduler is None) or not tasks
                else _dask(fn, tasks, workers, scheduler, int(retries), security, dashboard))
     for done, (key, res) in enumerate(results, start=1):

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.distance import cdist
 
+from ..errors import InputError, SpectrumError
 from ..mesh.core import Mesh, TetMesh
 
 #: the metrics :func:`distance` accepts (scipy.spatial.distance names)
@@ -31,12 +32,12 @@ def enclosed_volume(shape) -> float:
     if isinstance(shape, TetMesh):
         return shape.volume
     if len(shape.boundary_vertices):
-        raise ValueError("volume normalization needs a closed surface (this one has "
+        raise InputError("volume normalization needs a closed surface (this one has "
                          f"{len(shape.boundary_loops)} boundary loop(s)); use normalize='area'")
     v = shape.vertices[shape.faces]
     vol = float(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum() / 6.0)
     if vol == 0.0:
-        raise ValueError("the surface encloses no volume")
+        raise InputError("the surface encloses no volume")
     return abs(vol)
 
 
@@ -44,7 +45,7 @@ def measure(shape, normalize: str | None = "area") -> float:
     """The factor ``A`` (area) or ``V^{2/3}`` (volume) that scale-normalizes eigenvalues;
     1 for ``normalize=None``.  For a :class:`TetMesh` ``"area"`` is its boundary area."""
     if normalize not in NORMALIZATIONS:
-        raise ValueError(f"normalize must be one of {NORMALIZATIONS}, got {normalize!r}")
+        raise InputError(f"normalize must be one of {NORMALIZATIONS}, got {normalize!r}")
     if normalize is None:
         return 1.0
     if normalize == "volume":
@@ -71,11 +72,11 @@ def shapedna(eigenvalues, measure: float = 1.0, *, k: int | None = None, reweigh
     info = getattr(eigenvalues, "info", None)
     lam = np.asarray(getattr(eigenvalues, "eigenvalues", eigenvalues), dtype=np.float64)
     if lam.ndim != 1 or not np.isfinite(lam).all():
-        raise ValueError("eigenvalues must be a finite 1-D array")
+        raise InputError("eigenvalues must be a finite 1-D array")
     if np.any(np.diff(lam) < -1e-9 * max(1.0, np.abs(lam).max())):
-        raise ValueError("eigenvalues must be sorted ascending")
+        raise SpectrumError("eigenvalues must be sorted ascending")
     if not (np.isfinite(measure) and measure > 0):
-        raise ValueError(f"measure must be positive, got {measure}")
+        raise InputError(f"measure must be positive, got {measure}")
     if skip_zero:
         if n_zero is None:
             n_zero = int(info["n_zero"]) if info and "n_zero" in info else int(
@@ -83,7 +84,7 @@ def shapedna(eigenvalues, measure: float = 1.0, *, k: int | None = None, reweigh
         lam = lam[n_zero:]
     k = len(lam) if k is None else int(k)
     if not 1 <= k <= len(lam):
-        raise ValueError(f"k must be in [1, {len(lam)}] (eigenvalues left), got {k}")
+        raise InputError(f"k must be in [1, {len(lam)}] (eigenvalues left), got {k}")
     out = lam[:k] * measure
     return out / np.arange(1, k + 1) if reweight else out
 
@@ -117,11 +118,11 @@ def distance(a, b=None, metric: str = "euclidean") -> np.ndarray | float:
     """Distance between ShapeDNA vectors: a float for two (k,) vectors, the (m, p) matrix
     for (m, k) and (p, k) arrays, the (m, m) matrix when ``b`` is None."""
     if metric not in METRICS:
-        raise ValueError(f"metric must be one of {METRICS}, got {metric!r}")
+        raise InputError(f"metric must be one of {METRICS}, got {metric!r}")
     A = np.atleast_2d(np.asarray(a, dtype=np.float64))
     Bm = A if b is None else np.atleast_2d(np.asarray(b, dtype=np.float64))
     if A.shape[1] != Bm.shape[1]:
-        raise ValueError(f"descriptor lengths differ: {A.shape[1]} and {Bm.shape[1]}")
+        raise InputError(f"descriptor lengths differ: {A.shape[1]} and {Bm.shape[1]}")
     d = cdist(A, Bm, metric=metric)
     if b is None:
         np.fill_diagonal(d, 0.0)
