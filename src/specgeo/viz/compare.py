@@ -39,12 +39,12 @@ def render_comparison(meshes, path=None, *, labels=None, values=None, view=None,
     first automatic view).  Written to ``path`` as a PNG if given; returns the Figure."""
     meshes = list(meshes)
     if not meshes:
-        raise ValueError("no mesh given")
+        raise InputError("no mesh given")
     if labels is not None and len(labels) != len(meshes):
-        raise ValueError(f"{len(labels)} labels for {len(meshes)} meshes")
+        raise InputError(f"{len(labels)} labels for {len(meshes)} meshes")
     vals = [None] * len(meshes) if values is None else list(values)
     if len(vals) != len(meshes):
-        raise ValueError(f"{len(vals)} value arrays for {len(meshes)} meshes")
+        raise InputError(f"{len(vals)} value arrays for {len(meshes)} meshes")
     given = [np.asarray(v, float) for v in vals if v is not None]
     if given:
         lo = min(float(v.min()) for v in given) if vmin is None else vmin

@@ -9,6 +9,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..errors import InputError
 from ..io_safety import atomic_path
 
 __all__ = ["plot_curves", "plot_weyl", "plot_rate_distortion", "plot_cumulative_error"]
@@ -41,10 +42,10 @@ def _finish(fig, ax, path, dpi, title, xlabel, ylabel, legend):
 def _xy(label, xy):
     x, y = (np.asarray(a, dtype=np.float64).ravel() for a in xy)
     if len(x) != len(y) or len(x) == 0:
-        raise ValueError(f"curve {label!r}: x and y must be non-empty and of equal length, "
+        raise InputError(f"curve {label!r}: x and y must be non-empty and of equal length, "
                          f"got {len(x)} and {len(y)}")
     if not (np.isfinite(x).all() and np.isfinite(y).all()):
-        raise ValueError(f"curve {label!r} has non-finite values")
+        raise InputError(f"curve {label!r} has non-finite values")
     return x, y
 
 
@@ -52,7 +53,7 @@ def plot_curves(curves: dict, path=None, *, xlabel="x", ylabel="y", logx=False, 
                 title=None, size=(6.5, 4.2), dpi=100) -> Figure:
     """Line plot of ``{label: (x, y)}`` curves (markers at the data points)."""
     if not curves:
-        raise ValueError("no curve given")
+        raise InputError("no curve given")
     fig, ax = _figure(size, dpi)
     for j, (label, xy) in enumerate(curves.items()):
         x, y = _xy(label, xy)
@@ -70,9 +71,9 @@ def plot_weyl(eigenvalues, area: float, path=None, *, title=None, size=(6.5, 4.2
     asymptote ``A λ / 4π`` for a surface of area A."""
     lam = np.sort(np.asarray(getattr(eigenvalues, "eigenvalues", eigenvalues), float).ravel())
     if lam.size == 0 or not np.isfinite(lam).all():
-        raise ValueError("eigenvalues must be a non-empty finite array")
+        raise InputError("eigenvalues must be a non-empty finite array")
     if not (np.isfinite(area) and area > 0):
-        raise ValueError(f"area must be finite and positive, got {area}")
+        raise InputError(f"area must be finite and positive, got {area}")
     fig, ax = _figure(size, dpi)
     ax.step(lam, np.arange(1, len(lam) + 1), where="post", lw=1.4, label="N(λ)")
     grid = np.linspace(0.0, float(lam[-1]), 200)
@@ -92,12 +93,12 @@ def plot_cumulative_error(errors: dict, path=None, *, xlabel="normalized geodesi
     """Cumulative error curves: for ``{label: per-point errors}``, the fraction of points whose
     error is at most ε, for ε from 0 to ``max_error`` (default: the largest error)."""
     if not errors:
-        raise ValueError("no error array given")
+        raise InputError("no error array given")
     arrays = {}
     for label, e in errors.items():
         e = np.sort(np.asarray(e, dtype=np.float64).ravel())
         if e.size == 0 or not np.isfinite(e).all() or e[0] < 0:
-            raise ValueError(f"errors {label!r} must be a non-empty array of finite values ≥ 0")
+            raise InputError(f"errors {label!r} must be a non-empty array of finite values ≥ 0")
         arrays[label] = e
     top = max(float(e[-1]) for e in arrays.values()) if max_error is None else float(max_error)
     eps = np.linspace(0.0, top if top > 0 else 1.0, 201)

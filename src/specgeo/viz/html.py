@@ -68,11 +68,11 @@ def html_viewer(mesh, fields: dict | None = None, path=None, *, title: str = "sp
     (``{name: per-vertex (n,) or per-face (m,) values}``; none: grey shading), with the
     axis ``up`` ("x", "y" or "z") drawn upwards.  Written to ``path`` if given."""
     if mesh.n_faces == 0:
-        raise ValueError("mesh has no faces")
+        raise InputError("mesh has no faces")
     if up not in _UP:
-        raise ValueError(f"up must be 'x', 'y' or 'z', got {up!r}")
+        raise InputError(f"up must be 'x', 'y' or 'z', got {up!r}")
     if not (int(width) >= 64 and int(height) >= 64):
-        raise ValueError(f"width and height must be ≥ 64 pixels, got {width}×{height}")
+        raise InputError(f"width and height must be ≥ 64 pixels, got {width}×{height}")
     v = np.asarray(mesh.vertices, dtype=np.float64)[:, _UP[up]]
     v = (v - 0.5 * (v.min(0) + v.max(0)))
     v /= max(float(np.linalg.norm(v, axis=1).max()), 1e-300)

@@ -8,6 +8,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..errors import InputError
 from ..io_safety import atomic_path
 
 __all__ = ["plot_spectrum"]
@@ -23,10 +24,10 @@ def _spectra(eigenvalues) -> dict[str, np.ndarray]:
     for label, lam in items:
         arr = np.asarray(getattr(lam, "eigenvalues", lam), dtype=np.float64).ravel()
         if arr.size == 0:
-            raise ValueError(f"spectrum {label!r} is empty")
+            raise InputError(f"spectrum {label!r} is empty")
         out[str(label)] = arr
     if not out:
-        raise ValueError("no spectrum given")
+        raise InputError("no spectrum given")
     return out
 
 

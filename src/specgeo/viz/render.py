@@ -25,7 +25,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from .._deprecation import deprecated_signature
-from ..errors import InputError
+from ..errors import IndexRangeError, InputError
 from ..io_safety import atomic_path
 
 __all__ = ["render", "render_gallery"]
@@ -62,12 +62,12 @@ def is_planar(mesh) -> bool:
 def _resolve_views(mesh, views) -> list[tuple[float, float]]:
     if isinstance(views, str):
         if views != "auto":
-            raise ValueError(f"views must be 'auto', an int or a list of (elevation, "
+            raise InputError(f"views must be 'auto', an int or a list of (elevation, "
                              f"azimuth), got {views!r}")
         return [TOP_VIEW] if is_planar(mesh) else list(AUTO_VIEWS)
     if isinstance(views, (int, np.integer)):
         if views < 1:
-            raise ValueError(f"views must be >= 1, got {views}")
+            raise InputError(f"views must be >= 1, got {views}")
         if views == 1 and is_planar(mesh):
             return [TOP_VIEW]
         return [(20.0, -60.0 + 360.0 * i / views) for i in range(views)]
@@ -75,7 +75,7 @@ def _resolve_views(mesh, views) -> list[tuple[float, float]]:
         views = [views]
     out = [tuple(float(a) for a in v) for v in views]
     if not out or any(len(v) != 2 for v in out):
-        raise ValueError("views must be a non-empty list of (elevation, azimuth) pairs")
+        raise InputError("views must be a non-empty list of (elevation, azimuth) pairs")
     return out
 
 
@@ -313,10 +313,10 @@ def render(mesh, values=None, path=None, *, views="auto", cmap=None, vmin=None, 
     if colors is not None:
         colors = np.asarray(colors, dtype=np.float64)
         if vals is not None or colors.shape != (len(mesh.vertices), 3):
-            raise ValueError(f"colors must be ({len(mesh.vertices)}, 3) RGB per vertex, "
+            raise InputError(f"colors must be ({len(mesh.vertices)}, 3) RGB per vertex, "
                              "and not given together with values")
         if not (np.isfinite(colors).all() and colors.min() >= 0 and colors.max() <= 1):
-            raise ValueError("colors must be finite RGB values in [0, 1]")
+            raise InputError("colors must be finite RGB values in [0, 1]")
         colorbar = False
     vlist = _resolve_views(mesh, views)
     cm, norm = _colours(vals, cmap, vmin, vmax)
@@ -452,12 +452,12 @@ def render_gallery(mesh, basis_or_matrix, indices, path=None, *, labels=None, nc
         vecs = vecs[:, None]
     idx = [int(i) for i in np.atleast_1d(indices)]
     if not idx:
-        raise ValueError("indices is empty")
+        raise InputError("indices is empty")
     bad = [i for i in idx if not -vecs.shape[1] <= i < vecs.shape[1]]
     if bad:
-        raise ValueError(f"indices {bad} out of range for {vecs.shape[1]} functions")
+        raise IndexRangeError(f"indices {bad} out of range for {vecs.shape[1]} functions")
     if labels is not None and len(labels) != len(idx):
-        raise ValueError(f"{len(labels)} labels for {len(idx)} indices")
+        raise InputError(f"{len(labels)} labels for {len(idx)} indices")
     view = tuple(view) if view is not None else (TOP_VIEW if is_planar(mesh) else AUTO_VIEWS[0])
     W, H = _auto_size(mesh, [view], size, 300)
     ncols = max(1, min(int(ncols), len(idx)))
