@@ -44,10 +44,23 @@ REFINEMENTS = ("bijective", "plain", "best")
 class Match:
     """The result of :func:`match`.
 
-    ``pointmap`` maps source vertices to target vertices; ``fmap`` (functional-map methods
-    only) is the functional map target → source it is the dual of; ``source_features`` /
-    ``target_features`` and ``metric`` are the features whose nearest neighbours gave the
-    map (for the CMC of :func:`~specgeo.correspondence.evaluation.match_ranks`)."""
+    Attributes
+    ----------
+    pointmap : PointMap
+        The map **source → target**.
+    fmap : FunctionalMap or None
+        Functional-map methods only: the map target → source that ``pointmap`` is the dual
+        of.
+    source_features, target_features : ndarray
+        The features whose nearest neighbours gave the map (for the CMC of
+        :func:`~specgeo.correspondence.evaluation.match_ranks`) ...
+    metric : str or callable
+        ... and their distance: a ``cdist`` name or ``metric(A, B, n_neighbors=None)``.
+    seconds : float
+        Wall time.
+    info : dict
+        Method details (sizes, refinement energies).
+    """
 
     pointmap: PointMap
     fmap: FunctionalMap | None

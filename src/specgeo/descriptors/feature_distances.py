@@ -1,7 +1,7 @@
 """Feature distances between point descriptors ([Study] eq. 27–28; references §5).
 
 * HKS (eq. 27): ``d(x, y)² = ∫ ((HKS₁(x, t) − HKS₂(y, t)) / ∫_M HKS(·, t))² d log t``.
-  Seed 001 writes one normalizer ``∫_M HKS(·, t)``; between two shapes each descriptor is
+  [Study] writes one normalizer ``∫_M HKS(·, t)``; between two shapes each descriptor is
   divided by its own (``traces1``, ``traces2``, e.g. :func:`~specgeo.descriptors.heat_trace`,
   which equals ``∫_M HKS(·, t) dB`` exactly); ``traces2`` defaults to ``traces1``.
 * WKS (eq. 28): ``d(x, y) = ∫ |WKS₁(x, e) − WKS₂(y, e)| / (WKS₁(x, e) + WKS₂(y, e)) de``,
@@ -26,8 +26,22 @@ BLOCK_ENTRIES = 1 << 23
 
 
 def trapezoid_weights(x) -> np.ndarray:
-    """Weights ``w`` with ``Σ_j w_j f(x_j)`` the trapezoid rule for ``∫ f dx`` on the strictly
-    increasing grid ``x`` (at least two points)."""
+    """Weights ``w`` with ``Σ_j w_j f(x_j)`` the trapezoid rule for ``∫ f dx``.
+
+    Parameters
+    ----------
+    x : (q,) array_like
+        A finite, strictly increasing grid of at least two points.
+
+    Returns
+    -------
+    (q,) ndarray
+
+    Raises
+    ------
+    InputError
+        On any other grid.
+    """
     x = np.asarray(x, dtype=np.float64)
     if x.ndim != 1 or len(x) < 2 or not np.isfinite(x).all() or not (np.diff(x) > 0).all():
         raise InputError("the integration grid must be a finite, strictly increasing 1-D "
@@ -47,13 +61,29 @@ def _features(x, q: int, name: str) -> np.ndarray:
 
 @deprecated_signature(renamed={"k": "n_neighbors"}, keyword_only=("n_neighbors",))
 def pairwise(X, Y, metric: str = "euclidean", *, n_neighbors: int | None = None, **kwds):
-    """Distances between the rows of X (n₁, d) and Y (n₂, d) by ``scipy.spatial.distance.cdist``
-    (``metric`` and its keywords, e.g. ``w``), in row chunks of at most
-    :data:`BLOCK_ENTRIES` entries.
+    """Distances between the rows of X and Y by ``scipy.spatial.distance.cdist``, in row
+    chunks of at most :data:`BLOCK_ENTRIES` entries.
 
-    ``n_neighbors=None``: the (n₁, n₂) matrix.  ``n_neighbors=k``: ``(indices,
-    distances)``, both (n₁, k), the k nearest rows of Y for each row of X, sorted by
-    distance."""
+    Parameters
+    ----------
+    X, Y : (n₁, d) and (n₂, d) array_like
+        Finite feature rows.
+    metric : str
+        A ``cdist`` metric; ``**kwds`` are its keywords (e.g. ``w``).
+    n_neighbors : int, optional
+        Return only the nearest rows of Y for each row of X, in ``[1, n₂]``.
+
+    Returns
+    -------
+    (n₁, n₂) ndarray, or (indices, distances)
+        The full matrix (rows are X, as ``cdist``), or with ``n_neighbors = k`` two
+        (n₁, k) arrays sorted by distance.
+
+    Raises
+    ------
+    InputError
+        On mismatched or non-finite rows, or a bad ``n_neighbors``.
+    """
     k = n_neighbors
     X, Y = np.asarray(X, dtype=np.float64), np.asarray(Y, dtype=np.float64)
     if X.ndim != 2 or Y.ndim != 2 or X.shape[1] != Y.shape[1]:
@@ -81,9 +111,30 @@ def pairwise(X, Y, metric: str = "euclidean", *, n_neighbors: int | None = None,
 
 @deprecated_signature(renamed={"k": "n_neighbors", "times": "t"}, keyword_only=("n_neighbors",))
 def hks_distance(hks1, hks2, t, traces1, traces2=None, *, n_neighbors: int | None = None):
-    """Seed 001 eq. 27 between the rows of ``hks1`` (n₁, q) and ``hks2`` (n₂, q) sampled at
-    the heat times ``t`` (q,), each divided by its ``traces`` (q,) (module docstring).  Returns the
-    (n₁, n₂) matrix, or with ``n_neighbors`` the nearest neighbours as :func:`pairwise`."""
+    """The HKS feature distance of [Study] eq. 27 (module docstring).
+
+    Parameters
+    ----------
+    hks1, hks2 : (n₁, q) and (n₂, q) array_like
+        HKS rows sampled at the heat times ``t``.
+    t : (q,) array_like
+        The positive heat times.
+    traces1, traces2 : (q,) array_like
+        Each descriptor's normalizer ∫_M HKS(·, t) (e.g. :func:`heat_trace`); ``traces2``
+        defaults to ``traces1``.
+    n_neighbors : int, optional
+        As for :func:`pairwise`.
+
+    Returns
+    -------
+    (n₁, n₂) ndarray, or (indices, distances)
+        As :func:`pairwise`.
+
+    Raises
+    ------
+    InputError
+        On non-positive times or traces, or features that do not fit them.
+    """
     t = np.asarray(t, dtype=np.float64)
     if t.ndim != 1 or not (t > 0).all():
         raise InputError("t must be a 1-D array of positive times")
@@ -99,9 +150,27 @@ def hks_distance(hks1, hks2, t, traces1, traces2=None, *, n_neighbors: int | Non
 
 @deprecated_signature(renamed={"k": "n_neighbors"}, keyword_only=("n_neighbors",))
 def wks_distance(wks1, wks2, energies, *, n_neighbors: int | None = None):
-    """Seed 001 eq. 28 between the rows of ``wks1`` (n₁, q) and ``wks2`` (n₂, q) sampled at
-    ``energies`` (q,).  Returns the (n₁, n₂) matrix, or with ``n_neighbors`` the nearest
-    neighbours as :func:`pairwise`."""
+    """The WKS feature distance of [Study] eq. 28 (module docstring).
+
+    Parameters
+    ----------
+    wks1, wks2 : (n₁, q) and (n₂, q) array_like
+        Non-negative WKS rows sampled at ``energies``.
+    energies : (q,) array_like
+        The increasing log-energy grid.
+    n_neighbors : int, optional
+        As for :func:`pairwise`.
+
+    Returns
+    -------
+    (n₁, n₂) ndarray, or (indices, distances)
+        As :func:`pairwise`.
+
+    Raises
+    ------
+    InputError
+        On negative values or features that do not fit the grid.
+    """
     w = trapezoid_weights(energies)
     a, b = _features(wks1, len(w), "wks1"), _features(wks2, len(w), "wks2")
     if (a < 0).any() or (b < 0).any():

@@ -32,10 +32,26 @@ def first_mode(basis: Basis, exclude_constant: bool) -> int:
 
 @deprecated_signature(keyword_only=("exclude_constant",))
 def spectral_descriptor(basis: Basis, g, *, exclude_constant: bool = True) -> np.ndarray:
-    """``desc_g(x) = Σ_{i ≥ start} g(λ_i) φ_i(x)²``: (n,) for a single filter, (n, q) for a
-    bank of q filters (any :class:`~specgeo.filters.SpectralFilter` or callable ``g(λ)``).
+    """The diagonal of a spectral filter, ``desc_g(x) = Σ_{i ≥ start} g(λ_i) φ_i(x)²``.
 
-    ``exclude_constant`` skips the zero modes (``start = zero_modes(basis)``)."""
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    g : SpectralFilter or callable
+        One filter ``g(λ)`` or a bank of q filters (:class:`~specgeo.filters.SpectralFilter`).
+    exclude_constant : bool
+        Skip the zero modes (``start = zero_modes(basis)``), else start at 0.
+
+    Returns
+    -------
+    (n,) or (n, q) ndarray
+
+    Raises
+    ------
+    SpectrumError
+        If ``exclude_constant`` leaves no eigenpair.
+    """
     return diagonal(basis, g, start=first_mode(basis, exclude_constant))
 
 

@@ -20,7 +20,28 @@ from .filter_bank import first_mode
 
 
 def gps(basis: Basis, k: int | None = None) -> np.ndarray:
-    """The first ``k`` GPS coordinates (all non-constant eigenpairs by default), (n, k)."""
+    """Global point signature ``GPS(x) = (φ_i(x)/√λ_i)_{i ≥ 2}`` (Rustamov 2007,
+    "Laplace–Beltrami eigenfunctions for deformation invariant shape representation",
+    SGP 2007).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs; the zero modes are skipped.
+    k : int, optional
+        Number of coordinates (default: every non-constant eigenpair of the basis).
+
+    Returns
+    -------
+    (n, k) ndarray
+
+    Raises
+    ------
+    InputError
+        If ``k`` is not in ``[1, non-constant eigenpairs]``.
+    SpectrumError
+        If the basis holds only zero modes.
+    """
     start = first_mode(basis, exclude_constant=True)
     coords = embedding(basis, gps_filter(), start=start)
     if k is None:

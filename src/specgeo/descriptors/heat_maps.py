@@ -26,7 +26,31 @@ from .filter_bank import first_mode
 
 @deprecated_signature(renamed={"times": "t"}, keyword_only=("exclude_constant",))
 def heat_kernel_map(basis: Basis, anchor: int, t, *, exclude_constant: bool = True) -> np.ndarray:
-    """``(h_{t_j}(anchor, x))_j`` for every vertex x, (n, q) for q times ``t``."""
+    """Heat kernel map ``(h_{t_j}(anchor, x))_j`` of one anchor (Ovsjanikov et al.,
+    "One point isometric matching with the heat kernel", SGP 2010).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    anchor : int
+        The anchor vertex.
+    t : float or (q,) array_like
+        Heat times.
+    exclude_constant : bool
+        Skip the zero modes.
+
+    Returns
+    -------
+    (n, q) ndarray
+
+    Raises
+    ------
+    InputError
+        If ``anchor`` is not one vertex index.
+    SourceError
+        If the anchor is a vertex where every eigenfunction vanishes.
+    """
     if np.ndim(anchor) != 0:
         raise InputError("anchor must be one vertex index; use heat_kernel_coordinates for many")
     t = np.atleast_1d(np.asarray(t, dtype=np.float64))
@@ -38,7 +62,31 @@ def heat_kernel_map(basis: Basis, anchor: int, t, *, exclude_constant: bool = Tr
 @deprecated_signature(keyword_only=("exclude_constant",))
 def heat_kernel_coordinates(basis: Basis, anchors, t: float, *,
                             exclude_constant: bool = True) -> np.ndarray:
-    """``HKC(x) = (h_t(x, c_1), …, h_t(x, c_z))`` for every vertex x, (n, z)."""
+    """Heat kernel coordinates ``HKC(x) = (h_t(x, c_1), …, h_t(x, c_z))`` of z anchors
+    (Ovsjanikov et al., SGP 2010).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    anchors : (z,) array_like of int
+        Anchor vertices.
+    t : float
+        One heat time.
+    exclude_constant : bool
+        Skip the zero modes.
+
+    Returns
+    -------
+    (n, z) ndarray
+
+    Raises
+    ------
+    InputError
+        If ``t`` is not a scalar.
+    SourceError
+        If an anchor is a vertex where every eigenfunction vanishes.
+    """
     if np.ndim(t) != 0:
         raise InputError("t must be one time; use heat_kernel_map for many times")
     rows = kernel_rows(basis, heat(float(t)), np.atleast_1d(anchors),

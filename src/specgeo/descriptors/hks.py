@@ -31,8 +31,28 @@ LN10_4 = 4.0 * np.log(10.0)
 
 @deprecated_signature(renamed={"n": "n_times"})
 def hks_times(eigenvalues, n_times: int = 100) -> np.ndarray:
-    """``n_times`` times log-spaced in ``[4 ln10 / λ_max, 4 ln10 / λ_min⁺]`` (λ_min⁺ the smallest
-    positive eigenvalue), ascending."""
+    """The default HKS times: ``n_times`` values log-spaced in
+    ``[4 ln10 / λ_max, 4 ln10 / λ_min⁺]`` (λ_min⁺ the smallest positive eigenvalue),
+    ascending (Sun, Ovsjanikov & Guibas 2009).
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+        The spectrum.
+    n_times : int
+        Number of times (≥ 1).
+
+    Returns
+    -------
+    (n_times,) ndarray
+
+    Raises
+    ------
+    InputError
+        If ``n_times`` is not a positive integer.
+    SpectrumError
+        Without a positive eigenvalue, or with a single one and ``n_times > 1``.
+    """
     lam = np.asarray(eigenvalues, dtype=np.float64)
     n = n_times
     if int(n) != n or n < 1:
@@ -49,8 +69,22 @@ def hks_times(eigenvalues, n_times: int = 100) -> np.ndarray:
 
 @deprecated_signature(renamed={"times": "t"}, keyword_only=("exclude_constant",))
 def heat_trace(basis: Basis, t, *, exclude_constant: bool = True) -> np.ndarray:
-    """``Σ_{i ≥ start} e^{−λ_i t}`` for each time, (q,): the integral of the HKS with the same
-    ``exclude_constant`` (exactly ``1ᵀ B HKS`` for a lumped mass; module docstring)."""
+    """The heat trace ``Σ_{i ≥ start} e^{−λ_i t}``: the integral of the HKS with the same
+    ``exclude_constant`` (exactly ``1ᵀ B HKS`` for a lumped mass; module docstring).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    t : float or (q,) array_like
+        Heat times.
+    exclude_constant : bool
+        Skip the zero modes.
+
+    Returns
+    -------
+    (q,) ndarray
+    """
     start = first_mode(basis, exclude_constant)
     return heat(np.atleast_1d(t))(basis.eigenvalues[start:]).sum(axis=0)
 
@@ -59,11 +93,33 @@ def heat_trace(basis: Basis, t, *, exclude_constant: bool = True) -> np.ndarray:
                       keyword_only=("n_times", "scaled", "exclude_constant"))
 def hks(basis: Basis, t=None, *, n_times: int = 100, scaled: bool = False,
         exclude_constant: bool = True) -> np.ndarray:
-    """Heat kernel signature, (n, q): column j is ``HKS(·, t_j)`` (see module docstring).
+    """Heat kernel signature ``HKS(x, t) = Σ_i e^{−λ_i t} φ_i(x)²`` (Sun, Ovsjanikov &
+    Guibas, "A concise and provably informative multi-scale signature based on heat
+    diffusion", SGP 2009); see the module docstring.
 
-    The heat times ``t`` (scalar or (q,)) default to :func:`hks_times` of the basis
-    eigenvalues (``n_times`` of them);
-    ``scaled`` divides each column by :func:`heat_trace`."""
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    t : float or (q,) array_like, optional
+        Heat times (default: :func:`hks_times` of the basis eigenvalues).
+    n_times : int
+        Number of default times.
+    scaled : bool
+        Divide each column by :func:`heat_trace` (scaled HKS).
+    exclude_constant : bool
+        Skip the zero modes.
+
+    Returns
+    -------
+    (n, q) ndarray
+        Column j is ``HKS(·, t_j)``.
+
+    Raises
+    ------
+    InputError
+        If ``scaled`` and the heat trace underflows to 0 (times too large).
+    """
     t = hks_times(check_basis(basis).eigenvalues, n_times) if t is None else np.atleast_1d(
         np.asarray(t, dtype=np.float64))
     out = spectral_descriptor(basis, heat(t), exclude_constant=exclude_constant)

@@ -46,10 +46,32 @@ def default_tau(basis: Basis, alpha: float = 2.0) -> np.ndarray:
 
 @deprecated_signature(renamed={"tau": "log_t"}, keyword_only=("alpha", "log_t", "n_freq"))
 def si_hks(basis: Basis, *, alpha: float = 2.0, log_t=None, n_freq: int = 6) -> np.ndarray:
-    """Scale-invariant HKS, (n, n_freq): ``|DFT_τ(Δ_τ log HKS(x, α^τ))|`` at the lowest
-    ``n_freq`` frequencies (see module docstring); the HKS keeps the constant modes.
+    """Scale-invariant HKS ``|DFT_τ(Δ_τ log HKS(x, α^τ))|`` at the lowest ``n_freq``
+    frequencies (Bronstein & Kokkinos, "Scale-invariant heat kernel signatures for
+    non-rigid shape recognition", CVPR 2010); the HKS keeps the constant modes.
 
-    ``log_t`` is the grid of τ = log_α t (uniform, increasing; default :func:`default_tau`)."""
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    alpha : float
+        The log base (> 1): ``t = α^τ``.
+    log_t : (m,) array_like, optional
+        The uniform, increasing grid of τ = log_α t (default :func:`default_tau`, module
+        docstring).
+    n_freq : int
+        Number of frequencies kept, in ``[1, m // 2]``.
+
+    Returns
+    -------
+    (n, n_freq) ndarray
+
+    Raises
+    ------
+    InputError
+        On ``alpha ≤ 1``, a non-uniform or too short grid, a bad ``n_freq``, or an HKS
+        that vanishes (log undefined).
+    """
     if not (np.isfinite(alpha) and alpha > 1):
         raise InputError(f"alpha must be a finite number > 1, got {alpha}")
     tau = default_tau(basis, alpha) if log_t is None else np.asarray(log_t, dtype=np.float64)

@@ -32,8 +32,29 @@ def _log_range(eigenvalues) -> tuple[float, float]:
 @deprecated_signature(renamed={"n": "n_energies"}, keyword_only=("variance",))
 def wks_energies(eigenvalues, n_energies: int = 100, *,
                  variance: float = 7.0) -> tuple[np.ndarray, float]:
-    """The default ``(energies (n_energies,), σ)`` for these eigenvalues (see module
-    docstring)."""
+    """The default WKS energies and width for these eigenvalues (see module docstring).
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+        The spectrum (at least two distinct positive eigenvalues).
+    n_energies : int
+        Number of energies.
+    variance : float
+        The width factor, in ``(0, n_energies / 4)``.
+
+    Returns
+    -------
+    energies : (n_energies,) ndarray
+    sigma : float
+
+    Raises
+    ------
+    InputError
+        On a bad count or variance.
+    SpectrumError
+        With fewer than two distinct positive eigenvalues.
+    """
     n = n_energies
     if int(n) != n or n < 1:
         raise InputError(f"n_energies must be a positive integer, got {n}")
@@ -48,10 +69,34 @@ def wks_energies(eigenvalues, n_energies: int = 100, *,
 @deprecated_signature(keyword_only=("n_energies", "sigma", "variance"))
 def wks(basis: Basis, energies=None, *, n_energies: int = 100, sigma: float | None = None,
         variance: float = 7.0) -> np.ndarray:
-    """Wave kernel signature, (n, q): column j is ``WKS(·, e_j)`` (see module docstring).
+    """Wave kernel signature (Aubry, Schlickewei & Cremers, "The wave kernel signature: a
+    quantum mechanical approach to shape analysis", ICCV Workshops 2011); see the module
+    docstring.
 
-    ``energies`` default to :func:`wks_energies`; a given ``sigma`` replaces the default
-    ``variance · (log λ_k − log λ₂) / q`` (q the number of energies)."""
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    energies : (q,) array_like, optional
+        Log-energies (default :func:`wks_energies`).
+    n_energies : int
+        Number of default energies.
+    sigma : float, optional
+        Width, replacing the default ``variance · (log λ_k − log λ₂) / q``.
+    variance : float
+        The default width factor.
+
+    Returns
+    -------
+    (n, q) ndarray
+        Column j is ``WKS(·, e_j)``.
+
+    Raises
+    ------
+    InputError
+        On non-finite energies, or energies so far from the spectrum that the
+        normalization is infinite.
+    """
     e_min, e_max = _log_range(check_basis(basis).eigenvalues)
     if energies is None:
         e, s = wks_energies(basis.eigenvalues, n_energies, variance=variance)

@@ -57,10 +57,26 @@ from .spectra import SpectralProblem
 
 @dataclass
 class LocalizationResult:
-    """Outcome of :func:`localize`: ``membership`` (n,) in [0, 1] (1 = in the part: m̄,
-    the optimized m dilated by one ring, see the module docstring), ``potential``
-    v = τ(1 − m), the Hamiltonian's ``eigenvalues`` against the ``target``, the
-    per-iteration ``history`` of the refinement and each candidate's misfit in ``starts``."""
+    """Outcome of :func:`localize`.
+
+    Attributes
+    ----------
+    membership : (n,) ndarray
+        In [0, 1], 1 = in the part (m̄, the optimized m dilated by one ring, module
+        docstring).
+    potential : (n,) ndarray
+        v = τ(1 − m), τ the ``strength``.
+    eigenvalues, target : ndarray
+        The Hamiltonian's eigenvalues and the part's spectrum they were fitted to.
+    area : float
+        The part's area used by the area term.
+    history : dict
+        Per-iteration values of the refinement.
+    starts : list
+        Each candidate start's misfit.
+    seconds : float
+        Wall time.
+    """
 
     membership: np.ndarray
     potential: np.ndarray

@@ -33,10 +33,33 @@ def render_comparison(meshes, path=None, *, labels=None, values=None, view=None,
                       dpi=100) -> Figure:
     """Meshes side by side from one camera direction (e.g. before/after smoothing).
 
-    ``values``: ``None`` (grey shaded) or one per-vertex/per-face array (or None) per mesh,
-    drawn with one shared colour range (``vmin``/``vmax``, default: over all arrays).
-    ``view``: one (elevation, azimuth) pair (default: top view for planar meshes, else the
-    first automatic view).  Written to ``path`` as a PNG if given; returns the Figure."""
+    Parameters
+    ----------
+    meshes : sequence of Mesh
+        The panels, left to right.
+    path : str or Path, optional
+        PNG to write.
+    labels : sequence of str, optional
+        One caption per mesh.
+    values : sequence, optional
+        ``None`` (grey shaded) or one per-vertex/per-face array (or None) per mesh, drawn
+        with one shared colour range (``vmin``/``vmax``, default: over all arrays).
+    view : (elevation, azimuth), optional
+        Default: the top view for planar meshes, else the first automatic view.
+    size : (width, height)
+        Pixels per panel.
+    cmap, vmin, vmax, title, dpi
+        Colour map, colour range, figure title and resolution.
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    InputError
+        If ``labels`` or ``values`` do not have one entry per mesh.
+    """
     meshes = list(meshes)
     if not meshes:
         raise InputError("no mesh given")
@@ -79,7 +102,18 @@ def render_comparison(meshes, path=None, *, labels=None, values=None, view=None,
 @deprecated_signature(keyword_only=("frequency",))
 def map_texture(mesh, *, frequency: float = 2.0) -> np.ndarray:
     """A smooth per-vertex pattern that makes a vertex map visible: the sum over the three
-    axes of ``sin(2π f (x_c − min_c) / extent_c)``."""
+    axes of ``sin(2π f (x_c − min_c) / extent_c)``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    frequency : float
+        Periods ``f`` across each axis' extent.
+
+    Returns
+    -------
+    (n,) ndarray
+    """
     v = np.asarray(mesh.vertices, float)
     ext = np.maximum(np.ptp(v, axis=0), 1e-300)
     return np.sin(2 * np.pi * frequency * (v - v.min(axis=0)) / ext).sum(axis=1)
