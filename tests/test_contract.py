@@ -349,3 +349,20 @@ def test_cli_render_is_always_a_file():
             if p.name == "render":
                 assert "folder" not in (p.help or ""), name
                 assert getattr(p.type, "file_okay", True), name
+
+
+def test_cli_exits_2_on_an_upper_layer_user_error(tmp_path):
+    """A descriptor option out of range is an InputError from specgeo.descriptors, which
+    the CLI reports as a user error (exit 2), not as an internal one (exit 1)."""
+    from click.testing import CliRunner
+
+    from specgeo.cli import main
+    from specgeo.datasets import icosphere
+    from specgeo.mesh import write_mesh
+
+    write_mesh(tmp_path / "s.off", icosphere(1))
+    res = CliRunner().invoke(main, ["descriptors", str(tmp_path / "s.off"), "--kind", "si-hks",
+                                    "-k", "10", "--scales", "10000", "--out",
+                                    str(tmp_path / "d.npy")])
+    assert res.exit_code == 2, res.output
+    assert "n_freq" in res.stderr and "internal error" not in res.stderr
