@@ -233,12 +233,8 @@ NUMPYDOC_PENDING = {
     "specgeo", "specgeo.errors", "specgeo.filters", "specgeo.mesh", "specgeo.operators",
     "specgeo.spectrum", "specgeo.kernels", "specgeo.distances", "specgeo.wavelets",
     "specgeo.datasets",
-    "specgeo.correspondence.maps", "specgeo.correspondence.fmap",
-    "specgeo.correspondence.registration", "specgeo.correspondence.scale",
-    "specgeo.correspondence.evaluation", "specgeo.correspondence.partial",
-    "specgeo.retrieval", "specgeo.processing",
-    "specgeo.inverse.hearing", "specgeo.inverse.isospectral", "specgeo.inverse.spectra",
-    "specgeo.viz.curves", "specgeo.viz.html", "specgeo.viz.plots", "specgeo.viz.render",
+    "specgeo.correspondence.registration", "specgeo.correspondence.partial",
+    "specgeo.retrieval.collection", "specgeo.processing", "specgeo.inverse.isospectral",
 }
 
 
@@ -264,7 +260,8 @@ def test_numpydoc_parameters_where_done():
     assert not bad, "no numpydoc Parameters section:\n" + "\n".join(bad)
     documented = {obj.__module__ for obj in EXPORTS.values() if not _pending(obj.__module__)}
     assert {"specgeo.descriptors.hks", "specgeo.correspondence.pipeline",
-            "specgeo.viz.compare"} <= documented
+            "specgeo.correspondence.maps", "specgeo.inverse.hearing", "specgeo.retrieval.labels",
+            "specgeo.viz.render", "specgeo.viz.compare"} <= documented
     for entry in NUMPYDOC_PENDING:                # the allow-list only shrinks
         assert any(obj.__module__ == entry or obj.__module__.startswith(entry + ".")
                    for obj in EXPORTS.values()), f"{entry}: nothing pending, remove it"

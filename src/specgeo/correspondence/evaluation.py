@@ -153,8 +153,29 @@ def edge_stretch(source_mesh, target_mesh, T: PointMap) -> float:
 
 @deprecated_signature(keyword_only=("threshold",))
 def region_iou(membership, truth, weights=None, *, threshold: float = 0.5) -> float:
-    """Intersection over union of ``membership > threshold`` and the boolean ``truth``,
-    each vertex counted with ``weights`` (e.g. vertex areas; default 1)."""
+    """Intersection over union of ``membership > threshold`` and the boolean ``truth``, each
+    vertex counted with its weight.
+
+    Parameters
+    ----------
+    membership : (n,) array_like
+        Soft membership (e.g. :attr:`LocalizationResult.membership`).
+    truth : (n,) array_like of bool
+    weights : (n,) array_like, optional
+        Vertex weights, e.g. vertex areas (default 1).
+    threshold : float
+        Membership above it counts as in the region.
+
+    Returns
+    -------
+    float
+        In [0, 1].
+
+    Raises
+    ------
+    InputError
+        If the arrays differ in shape.
+    """
     a = np.asarray(membership, dtype=np.float64) > threshold
     b = np.asarray(truth, dtype=bool)
     if a.shape != b.shape:

@@ -73,9 +73,33 @@ def _hessian_of_commutators(pairs, k_source: int, k_target: int) -> np.ndarray:
 
 class FunctionalMapEnergy:
     """The energy of :func:`fit_functional_map` on unit-area bases, built once: ``solve()``
-    gives its minimizer, ``value(C)`` its value at any (k_target, k_source) map between the
-    unit-area bases (e.g. to compare refined maps by the objective they should minimize).
-    Arguments as for :func:`fit_functional_map`."""
+    gives its minimizer, ``value(C)`` its value at any (k_target, k) map between the unit-area
+    bases (e.g. to compare refined maps by the objective they should minimize).
+
+    Parameters
+    ----------
+    source, target : Basis
+    source_descriptors, target_descriptors : (n, q) arrays
+    k, k_target : int
+    descriptor_weight, laplacian_weight, commutativity_weight, orientation_weight : float
+    n_commutativity : int or None
+    source_mesh, target_mesh : Mesh
+    orientation : ``"preserving"`` or ``"reversing"``
+    tol : float
+        All as for :func:`fit_functional_map`.
+
+    Attributes
+    ----------
+    area_ratio : float
+        √(A_target / A_source): C between the given bases = area_ratio · C between unit ones.
+    k_source, k_target : int
+        The sizes of C.
+
+    Raises
+    ------
+    InputError
+        As :func:`fit_functional_map`.
+    """
 
     @deprecated_signature(renamed={"k_source": "k"}, keyword_only=("k_target",))
     def __init__(self, source: Basis, target: Basis, source_descriptors, target_descriptors,

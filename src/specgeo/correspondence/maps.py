@@ -31,7 +31,19 @@ from ..spectrum.basis import Basis
 class PointMap:
     """A vertex map ``T: X → Y``: ``indices[x] = T(x)`` for each of the n_X source vertices.
 
-    ``n_target`` is the number of vertices of Y (for bounds checks, inversion, coverage).
+    Parameters
+    ----------
+    indices : (n_X,) array_like of int
+        The target vertex of each source vertex.
+    n_target : int
+        The number of vertices of Y (for bounds checks, inversion, coverage).
+
+    Raises
+    ------
+    InputError
+        If ``indices`` is not a 1-D integer array.
+    IndexRangeError
+        If an entry is outside ``[0, n_target)``.
     """
 
     def __init__(self, indices, n_target: int):
@@ -117,8 +129,20 @@ class PointMap:
 
 
 class FunctionalMap:
-    """A functional map ``X → Y``: the (k_Y, k_X) matrix ``C`` taking coefficients of a
-    function on X (in Φ_X) to coefficients of its image on Y (in Φ_Y)."""
+    """A functional map ``X → Y``: the (k_Y, k_X) matrix ``C`` taking coefficients of a function
+    on X (in Φ_X) to coefficients of its image on Y (in Φ_Y) (Ovsjanikov et al., "Functional
+    maps: a flexible representation of maps between shapes", SIGGRAPH 2012).
+
+    Parameters
+    ----------
+    C : (k_Y, k_X) array_like
+        Finite.
+
+    Raises
+    ------
+    InputError
+        If ``C`` is not a finite 2-D matrix.
+    """
 
     def __init__(self, C):
         C = np.asarray(C, dtype=np.float64)

@@ -31,8 +31,23 @@ def basis_area(basis: Basis) -> float:
 
 
 def unit_area(basis: Basis) -> Basis:
-    """The basis of the same surface scaled to unit area (module docstring); the original
-    area is kept in ``info["area"]``."""
+    """The basis of the same surface scaled to unit area (module docstring): ``λ·A``,
+    ``√A·Φ``, ``B/A``.
+
+    Parameters
+    ----------
+    basis : Basis
+
+    Returns
+    -------
+    Basis
+        The original area is kept in ``info["area"]``.
+
+    Raises
+    ------
+    InputError
+        If the total mass is not positive and finite.
+    """
     area = basis_area(basis)
     return Basis(basis.eigenvalues * area, basis.eigenvectors * np.sqrt(area),
                  basis.mass / area, {**basis.info, "area": area})

@@ -44,8 +44,19 @@ BOUNDARIES = ("dirichlet", "neumann", "closed")
 class HeardInvariants:
     """Geometric invariants estimated from a spectrum.
 
-    ``euler`` is ``round(6·constant)``: the Euler characteristic for a smooth boundary
-    (1 − number of holes for a planar domain, 2 − 2g for a closed surface).
+    Attributes
+    ----------
+    area, perimeter : float
+        The area and the boundary length.
+    constant : float
+        The constant term of the heat-trace expansion.
+    euler : int
+        ``round(6·constant)``: the Euler characteristic for a smooth boundary (1 − number of
+        holes for a planar domain, 2 − 2g for a closed surface).
+    k : int
+        Eigenvalues used.
+    window : (float, float)
+        The fitted range (of t for the heat trace, of λ for Weyl's law).
     """
 
     area: float
@@ -72,7 +83,24 @@ def _check(eigenvalues, boundary: str, minimum: int) -> np.ndarray:
 
 
 def heat_trace(eigenvalues, t) -> np.ndarray:
-    """``Z(t) = Σ_i exp(−λ_i t)`` for scalar or array ``t > 0``."""
+    """The heat trace ``Z(t) = Σ_i exp(−λ_i t)``.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+    t : float or array_like
+        Positive, finite times.
+
+    Returns
+    -------
+    ndarray
+        The shape of ``t``.
+
+    Raises
+    ------
+    InputError
+        If a time is not positive and finite.
+    """
     lam = np.asarray(eigenvalues, dtype=np.float64).ravel()
     t = np.asarray(t, dtype=np.float64)
     if (t <= 0).any() or not np.isfinite(t).all():
@@ -81,8 +109,24 @@ def heat_trace(eigenvalues, t) -> np.ndarray:
 
 
 def corner_constant(angles) -> float:
-    """Heat-trace constant of a polygon with interior angles θ (radians, in (0, 2π)):
-    ``Σ (π² − θ²)/(24πθ)`` (van den Berg & Srisatkunarajah 1988); π/2 corners give 1/16."""
+    """Heat-trace constant of a polygon with interior angles θ: ``Σ (π² − θ²)/(24πθ)`` (van den
+    Berg & Srisatkunarajah, "Heat flow and Brownian motion for a region in R² with a polygonal
+    boundary", Probab. Theory Relat. Fields 1988); π/2 corners give 1/16.
+
+    Parameters
+    ----------
+    angles : array_like
+        Interior angles in radians, in (0, 2π).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        On an angle outside (0, 2π).
+    """
     th = np.asarray(angles, dtype=np.float64)
     if not ((th > 0) & (th < 2 * np.pi)).all():
         raise InputError("corner angles must lie in (0, 2π)")
@@ -165,8 +209,28 @@ def hear(mesh: Mesh, k: int = 200, *, boundary: str | None = None,
 
 
 def weyl_invariants(eigenvalues, boundary: str = "dirichlet") -> HeardInvariants:
-    """Area, boundary length and constant from the two-term Weyl law fitted to the
-    counting function ``N(λ_i) = i − 1/2`` (midpoints of its steps), all k eigenvalues."""
+    """Area, boundary length and constant from the two-term Weyl law fitted to the counting
+    function ``N(λ_i) = i − 1/2`` (midpoints of its steps), all k eigenvalues.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+        Ascending, at least 10.
+    boundary : ``"dirichlet"`` or ``"neumann"``
+        The boundary condition the eigenvalues belong to (it fixes the sign of the
+        perimeter term).
+
+    Returns
+    -------
+    HeardInvariants
+
+    Raises
+    ------
+    InputError
+        On another boundary or non-finite eigenvalues.
+    SpectrumError
+        On too few, negative or (Dirichlet) zero eigenvalues.
+    """
     lam = _check(eigenvalues, boundary, 10)
     pos = lam > 0
     x = lam[pos]
@@ -183,7 +247,28 @@ def weyl_invariants(eigenvalues, boundary: str = "dirichlet") -> HeardInvariants
 @deprecated_signature(keyword_only=("ks",))
 def eigenvalues_needed(eigenvalues, estimate, ok, *, ks=None) -> int | None:
     """The smallest k such that ``ok(estimate(eigenvalues[:k']))`` holds for every tested
-    k' ≥ k (``ks``: the tested truncations, default 10, 20, … up to all); None if never."""
+    truncation k' ≥ k.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+    estimate : callable
+        ``estimate(eigenvalues[:k'])``, e.g. ``heat_trace_invariants``.
+    ok : callable
+        ``ok(estimate)`` → bool.
+    ks : sequence of int, optional
+        The tested truncations (default 10, 20, … up to all).
+
+    Returns
+    -------
+    int or None
+        None if no truncation passes.
+
+    Raises
+    ------
+    InputError
+        If a truncation is outside ``[1, len(eigenvalues)]``.
+    """
     lam = np.asarray(eigenvalues, dtype=np.float64).ravel()
     ks = np.arange(10, len(lam) + 1, 10) if ks is None else np.asarray(ks, dtype=int)
     if len(ks) == 0 or ks.min() < 1 or ks.max() > len(lam):

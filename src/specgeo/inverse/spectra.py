@@ -216,8 +216,23 @@ def _operator(rl, cl, lv, rb, cb, bv, n, mass) -> Operator:
 
 
 def cluster_mean(g: np.ndarray, lam: np.ndarray, tol: float) -> np.ndarray:
-    """Replace ``g`` by its mean over each cluster of (ascending) eigenvalues that are
-    within ``tol`` relative of their neighbour (the derivative of cluster-tied eigenvalues)."""
+    """Replace ``g`` by its mean over each cluster of (ascending) eigenvalues that are within
+    ``tol`` relative of their neighbour (the derivative of cluster-tied eigenvalues).
+
+    Parameters
+    ----------
+    g : (k, ...) ndarray
+        One row per eigenvalue (e.g. a gradient).
+    lam : (k,) ndarray
+        Ascending eigenvalues.
+    tol : float
+        Relative gap below which neighbours belong to one cluster.
+
+    Returns
+    -------
+    ndarray
+        The shape of ``g``.
+    """
     scale = np.maximum(np.abs(lam[1:]), np.abs(lam[:-1]))
     new = np.concatenate([[True], np.abs(np.diff(lam)) > tol * np.where(scale > 0, scale, 1)])
     label = np.cumsum(new) - 1

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import IndexRangeError, InputError
 from ..io_safety import atomic_path, atomic_write
 
 RECALL = np.linspace(0.0, 1.0, 21)
@@ -47,19 +47,38 @@ def _check(distances, labels, queries):
             raise InputError("a boolean query mask needs one entry per shape")
         q = np.flatnonzero(q)
     if q.dtype.kind not in "iu" or (len(q) and (q.min() < 0 or q.max() >= len(D))):
-        raise InputError("queries must be shape indices in range (or a boolean mask)")
+        raise IndexRangeError("queries must be shape indices in range (or a boolean mask)")
     return D, lab, q
 
 
 def evaluate(distances, labels, queries=None) -> dict:
-    """Retrieval statistics of the (n, n) ``distances`` for the given ``queries`` (indices
-    or a boolean mask; default every shape).
+    """Retrieval statistics of a distance matrix (Shilane et al., "The Princeton shape
+    benchmark", SMI 2004: NN, tiers, DCG; mAP and precision–recall).
 
-    Returns a dict: ``nn, first_tier, second_tier, dcg, map`` (means over the queries),
-    ``per_query`` (the same five arrays, one entry per evaluated query, and ``query``, their
-    indices), ``recall`` and ``precision`` (the averaged interpolated curve), ``classes``
-    and ``confusion`` (rows: true class, columns: class of the nearest neighbour),
-    ``n_queries`` and ``skipped``.
+    Parameters
+    ----------
+    distances : (n, n) array_like
+        Rows are queries, columns the database.
+    labels : (n,) array_like
+        Class of each shape.
+    queries : array_like of int or (n,) bool, optional
+        The evaluated queries (default every shape).
+
+    Returns
+    -------
+    dict
+        ``nn, first_tier, second_tier, dcg, map`` (means over the queries), ``per_query``
+        (the same five arrays, one entry per evaluated query, and ``query``, their indices),
+        ``recall`` and ``precision`` (the averaged interpolated curve), ``classes`` and
+        ``confusion`` (rows: true class, columns: class of the nearest neighbour),
+        ``n_queries`` and ``skipped``.
+
+    Raises
+    ------
+    InputError
+        On a non-square or NaN matrix or labels that do not fit it.
+    IndexRangeError
+        On a query index outside ``[0, n)``.
     """
     D, lab, q = _check(distances, labels, queries)
     classes = np.unique(lab)
@@ -102,7 +121,21 @@ def evaluate(distances, labels, queries=None) -> dict:
 
 def by_category(distances, labels, categories) -> dict[str, dict]:
     """:func:`evaluate` once per robustness category: the queries are the shapes of that
-    category, the database every shape (SHREC'10 robust retrieval protocol); plus "all"."""
+    category, the database every shape (the SHREC'10 robust retrieval protocol); plus "all".
+
+    Parameters
+    ----------
+    distances : (n, n) array_like
+    labels : (n,) array_like
+        Class of each shape.
+    categories : (n,) array_like
+        Category of each shape (e.g. ``null``, ``noise``, ``holes``).
+
+    Returns
+    -------
+    dict
+        ``{category: evaluate(...)}`` and ``"all"``.
+    """
     cat = np.asarray(categories)
     out = {c: evaluate(distances, labels, cat == c) for c in dict.fromkeys(cat.tolist())}
     out["all"] = evaluate(distances, labels)

@@ -21,7 +21,16 @@ from ..errors import InputError
 
 
 def label_from_name(path) -> str:
-    """The default class label of a mesh file (see the module docstring)."""
+    """The default class label of a mesh file (the rule of the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    str
+    """
     stem = Path(path).stem
     if "_" in stem:
         head = stem.rsplit("_", 1)[0]
@@ -59,8 +68,27 @@ def lookup(table: dict, relpath: str) -> dict | None:
 
 @deprecated_signature(keyword_only=("field",))
 def labels_for(relpaths, csv_path=None, *, field: str = "label") -> list[str]:
-    """The labels (or another column ``field``) of the given shapes; without ``csv_path``
-    the default file-name rule.  A shape missing from the CSV raises ``ValueError``."""
+    """The labels (or another CSV column) of the given shapes.
+
+    Parameters
+    ----------
+    relpaths : sequence of str
+        The shapes' paths relative to the collection.
+    csv_path : str or Path, optional
+        A labels CSV (module docstring); without it, :func:`label_from_name`.
+    field : str
+        The column to read.
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    InputError
+        On a malformed CSV, a shape missing from it, a missing column, or a ``field`` other
+        than ``"label"`` without a CSV.
+    """
     if csv_path is None:
         if field != "label":
             raise InputError(f"field {field!r} needs a labels CSV")

@@ -51,7 +51,31 @@ def _xy(label, xy):
 
 def plot_curves(curves: dict, path=None, *, xlabel="x", ylabel="y", logx=False, logy=False,
                 title=None, size=(6.5, 4.2), dpi=100) -> Figure:
-    """Line plot of ``{label: (x, y)}`` curves (markers at the data points)."""
+    """Line plot of ``{label: (x, y)}`` curves (markers at the data points).
+
+    Parameters
+    ----------
+    curves : dict
+        ``{label: (x, y)}``.
+    path : str or Path, optional
+        PNG to write.
+    xlabel, ylabel : str
+    logx, logy : bool
+        Logarithmic axes.
+    title : str, optional
+    size : (width, height)
+        Inches.
+    dpi : int
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    InputError
+        On an empty dict or curves whose x and y differ in length.
+    """
     if not curves:
         raise InputError("no curve given")
     fig, ax = _figure(size, dpi)
@@ -68,7 +92,29 @@ def plot_curves(curves: dict, path=None, *, xlabel="x", ylabel="y", logx=False, 
 def plot_weyl(eigenvalues, area: float, path=None, *, title=None, size=(6.5, 4.2),
               dpi=100) -> Figure:
     """Weyl's law: the counting function ``N(λ) = #{λ_i ≤ λ}`` (a step curve) against its
-    asymptote ``A λ / 4π`` for a surface of area A."""
+    asymptote ``A λ / 4π`` for a surface of area A (Weyl 1911).
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+    area : float
+        The surface area A (> 0).
+    path : str or Path, optional
+        PNG to write.
+    title : str, optional
+    size : (width, height)
+        Inches.
+    dpi : int
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    InputError
+        On non-finite eigenvalues or a non-positive area.
+    """
     lam = np.sort(np.asarray(getattr(eigenvalues, "eigenvalues", eigenvalues), float).ravel())
     if lam.size == 0 or not np.isfinite(lam).all():
         raise InputError("eigenvalues must be a non-empty finite array")
@@ -83,15 +129,56 @@ def plot_weyl(eigenvalues, area: float, path=None, *, title=None, size=(6.5, 4.2
 
 def plot_rate_distortion(curves: dict, path=None, *, ylabel="RMS error / diagonal",
                          title=None, size=(6.5, 4.2), dpi=100) -> Figure:
-    """Rate–distortion: ``{label: (bits per vertex, error)}``, error on a log axis."""
+    """Rate–distortion curves, the error on a log axis.
+
+    Parameters
+    ----------
+    curves : dict
+        ``{label: (bits per vertex, error)}``.
+    path : str or Path, optional
+        PNG to write.
+    ylabel : str
+    title : str, optional
+    size : (width, height)
+        Inches.
+    dpi : int
+
+    Returns
+    -------
+    Figure
+    """
     return plot_curves(curves, path, xlabel="bits per vertex", ylabel=ylabel, logy=True,
                        title=title, size=size, dpi=dpi)
 
 
 def plot_cumulative_error(errors: dict, path=None, *, xlabel="normalized geodesic error",
                           max_error=None, title=None, size=(6.5, 4.2), dpi=100) -> Figure:
-    """Cumulative error curves: for ``{label: per-point errors}``, the fraction of points whose
-    error is at most ε, for ε from 0 to ``max_error`` (default: the largest error)."""
+    """Cumulative error curves: the fraction of points whose error is at most ε, for ε from 0
+    to ``max_error``.
+
+    Parameters
+    ----------
+    errors : dict
+        ``{label: per-point errors}``.
+    path : str or Path, optional
+        PNG to write.
+    xlabel : str
+    max_error : float, optional
+        Default: the largest error.
+    title : str, optional
+    size : (width, height)
+        Inches.
+    dpi : int
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    InputError
+        On an empty dict or non-finite errors.
+    """
     if not errors:
         raise InputError("no error array given")
     arrays = {}

@@ -64,9 +64,34 @@ _UP = {"z": [0, 1, 2], "y": [2, 0, 1], "x": [1, 2, 0]}   # axis permutations put
 
 def html_viewer(mesh, fields: dict | None = None, path=None, *, title: str = "specgeo",
                 up: str = "z", width: int = 800, height: int = 600) -> str:
-    """The HTML page (a string) of an interactive viewer of ``mesh`` with ``fields``
-    (``{name: per-vertex (n,) or per-face (m,) values}``; none: grey shading), with the
-    axis ``up`` ("x", "y" or "z") drawn upwards.  Written to ``path`` if given."""
+    """A self-contained interactive viewer (one HTML page, WebGL, no network) of a mesh and
+    functions on it.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    fields : dict, optional
+        ``{name: per-vertex (n,) or per-face (m,) values}``, selectable in the page (none:
+        grey shading).
+    path : str or Path, optional
+        The page is also written there.
+    title : str
+    up : ``"x"``, ``"y"`` or ``"z"``
+        The axis drawn upwards.
+    width, height : int
+        Canvas size in pixels.
+
+    Returns
+    -------
+    str
+        The HTML page.
+
+    Raises
+    ------
+    InputError
+        On a field of the wrong length or with non-finite values, a mesh without faces,
+        a bad ``up`` or a canvas under 64 pixels.
+    """
     if mesh.n_faces == 0:
         raise InputError("mesh has no faces")
     if up not in _UP:

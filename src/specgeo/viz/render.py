@@ -51,7 +51,16 @@ def _camera(elevation: float, azimuth: float) -> np.ndarray:
 
 
 def is_planar(mesh) -> bool:
-    """Whether all vertices share one z coordinate (a planar domain drawn from the top)."""
+    """Whether all vertices share one z coordinate (a planar domain, drawn from the top).
+
+    Parameters
+    ----------
+    mesh : Mesh
+
+    Returns
+    -------
+    bool
+    """
     v = np.asarray(mesh.vertices)
     if len(v) == 0:
         return True
@@ -343,8 +352,17 @@ def render(mesh, values=None, path=None, *, views="auto", cmap=None, vmin=None, 
 
 
 def position_colors(mesh) -> np.ndarray:
-    """(n, 3) RGB colours from the vertex positions (bounding box mapped to the unit cube):
-    the picture of a map is the target coloured by ``position_colors(source)[T⁻¹]``."""
+    """RGB colours from the vertex positions (the bounding box mapped to the unit cube): the
+    picture of a map is the target coloured by ``position_colors(source)`` carried through it.
+
+    Parameters
+    ----------
+    mesh : Mesh
+
+    Returns
+    -------
+    (n, 3) ndarray
+    """
     v = np.asarray(mesh.vertices, dtype=np.float64)
     lo, hi = v.min(axis=0), v.max(axis=0)
     return 0.1 + 0.8 * (v - lo) / np.where(hi > lo, hi - lo, 1.0)
@@ -353,14 +371,23 @@ def position_colors(mesh) -> np.ndarray:
 def map_indices(pointmap, n_source: int, n_target: int) -> np.ndarray:
     """The target vertex of each source vertex of a map **source → target**, checked.
 
-    ``pointmap`` is a :class:`~specgeo.correspondence.PointMap` (as
-    ``match(source, target).pointmap``) or an array with ``pointmap[i]`` = the target vertex
-    of source vertex i.
+    Parameters
+    ----------
+    pointmap : PointMap or (n_source,) array_like of int
+        A :class:`~specgeo.correspondence.PointMap` (as ``match(source, target).pointmap``)
+        or an array with ``pointmap[i]`` = the target vertex of source vertex i.
+    n_source, n_target : int
+        The vertex counts of the two meshes.
+
+    Returns
+    -------
+    (n_source,) ndarray of int64
 
     Raises
     ------
     InputError
-        If the map does not have one index in ``[0, n_target)`` per source vertex.
+        If the map does not have one index in ``[0, n_target)`` per source vertex, or a
+        PointMap goes to a different number of vertices.
     """
     if hasattr(pointmap, "n_target") and pointmap.n_target != n_target:
         raise InputError(f"the point map goes to {pointmap.n_target} vertices, the target "
@@ -376,10 +403,28 @@ def map_indices(pointmap, n_source: int, n_target: int) -> np.ndarray:
 
 
 def pushed_values(values, pointmap, target_mesh) -> np.ndarray:
-    """Per-vertex values (n_source,) or (n_source, c) carried to the target through a map
-    source → target: each target vertex gets the mean of the source vertices mapped onto
-    it, and a vertex that nothing maps to takes the value of the nearest target vertex that
-    has one (``f ∘ T⁻¹`` for a bijection T)."""
+    """Per-vertex values carried to the target through a map source → target: each target
+    vertex gets the mean of the source vertices mapped onto it, and a vertex that nothing maps
+    to takes the value of the nearest target vertex that has one (``f ∘ T⁻¹`` for a bijection
+    T).
+
+    Parameters
+    ----------
+    values : (n_source,) or (n_source, c) array_like
+        The values on the source.
+    pointmap : PointMap or array_like
+        The map source → target (:func:`map_indices`).
+    target_mesh : Mesh
+
+    Returns
+    -------
+    (n_target,) or (n_target, c) ndarray
+
+    Raises
+    ------
+    InputError
+        If the map does not fit (:func:`map_indices`).
+    """
     vals = np.asarray(values, dtype=np.float64)
     n = len(target_mesh.vertices)
     idx = map_indices(pointmap, len(vals), n)
@@ -397,8 +442,21 @@ def pushed_values(values, pointmap, target_mesh) -> np.ndarray:
 
 @deprecated_signature(renamed={"source_to_target": "pointmap"})
 def transferred_colors(source_colors, pointmap, target_mesh) -> np.ndarray:
-    """Colours of the target vertices through a map source → target (a PointMap or an
-    index array, :func:`map_indices`): :func:`pushed_values` of the (n_source, 3) colours."""
+    """Colours of the target vertices through a map source → target: :func:`pushed_values` of
+    the source colours.
+
+    Parameters
+    ----------
+    source_colors : (n_source, 3) array_like
+        E.g. :func:`position_colors` of the source.
+    pointmap : PointMap or array_like
+        The map source → target (:func:`map_indices`).
+    target_mesh : Mesh
+
+    Returns
+    -------
+    (n_target, 3) ndarray
+    """
     return pushed_values(source_colors, pointmap, target_mesh)
 
 
@@ -409,9 +467,30 @@ def render_map(source_mesh, target_mesh, pointmap, path=None, *, views="auto",
     (:func:`position_colors`) beside the target coloured through the map
     (:func:`transferred_colors`); one view each.
 
-    ``pointmap`` goes **source → target**: a :class:`~specgeo.correspondence.PointMap` (as
-    ``match(source, target).pointmap``) or an array, ``pointmap[i]`` = the target vertex of
-    source vertex i (:func:`map_indices`)."""
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+    pointmap : PointMap or array_like
+        The map **source → target** (as ``match(source, target).pointmap``); an array has
+        ``pointmap[i]`` = the target vertex of source vertex i (:func:`map_indices`).
+    path : str or Path, optional
+        PNG to write.
+    views : ``"auto"`` or list of (elevation, azimuth)
+        The first view of each mesh is drawn.
+    title : str, optional
+    size : (width, height), optional
+        Pixels per panel (default 400 wide).
+    dpi : int
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    InputError
+        If the map does not fit the meshes.
+    """
     col = position_colors(source_mesh)
     views_s, views_t = _resolve_views(source_mesh, views), _resolve_views(target_mesh, views)
     W, H = _auto_size(source_mesh, views_s[:1], size, 400)
@@ -437,14 +516,37 @@ def render_gallery(mesh, basis_or_matrix, indices, path=None, *, labels=None, nc
                    dpi=100) -> Figure:
     """A grid of single-view renders of several functions (e.g. eigenfunctions).
 
-    ``basis_or_matrix`` is a Basis-like object (``.eigenvectors`` (n, k), optional
-    ``.eigenvalues``) or an (n, c) / (m, c) array of functions.  Panel j shows column
-    ``indices[j]`` with its own colour range, symmetric about 0, titled ``labels[j]`` or
-    ``"φ_i, λ=…"`` (``"column i"`` for a plain array).  ``view`` is one (elevation,
-    azimuth) pair (default: top view for planar meshes, else the first auto view);
-    ``size`` the (width, height) of a panel in pixels (default 300 wide, height from the
-    view's aspect).
-    Written to ``path`` as a PNG if given; returns the Figure.
+    Parameters
+    ----------
+    mesh : Mesh
+    basis_or_matrix : Basis or (n, c) / (m, c) array_like
+        A Basis-like object (``.eigenvectors`` (n, k), optional ``.eigenvalues``) or an array
+        of per-vertex or per-face functions.
+    indices : sequence of int
+        Panel j shows column ``indices[j]`` with its own colour range, symmetric about 0.
+    path : str or Path, optional
+        PNG to write.
+    labels : sequence of str, optional
+        Panel titles (default ``"φ_i, λ=…"``, ``"column i"`` for a plain array).
+    ncols : int
+        Panels per row.
+    view : (elevation, azimuth), optional
+        Default: the top view for planar meshes, else the first automatic view.
+    size : (width, height), optional
+        Pixels per panel (default 300 wide, height from the view's aspect).
+    cmap, shading, dpi
+        Colour map, Lambert shading, resolution.
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    IndexRangeError
+        If an index is not a column of ``basis_or_matrix``.
+    InputError
+        On values that do not fit the mesh.
     """
     vecs = np.asarray(getattr(basis_or_matrix, "eigenvectors", basis_or_matrix), dtype=float)
     lams = getattr(basis_or_matrix, "eigenvalues", None)
