@@ -234,7 +234,8 @@ NUMPYDOC_PENDING = {
     "specgeo.spectrum", "specgeo.kernels", "specgeo.distances", "specgeo.wavelets",
     "specgeo.datasets",
     "specgeo.correspondence.registration", "specgeo.correspondence.partial",
-    "specgeo.retrieval.collection", "specgeo.processing", "specgeo.inverse.isospectral",
+    "specgeo.retrieval.collection", "specgeo.processing.filtering",
+    "specgeo.processing.smoothing", "specgeo.inverse.isospectral",
 }
 
 
@@ -261,6 +262,7 @@ def test_numpydoc_parameters_where_done():
     documented = {obj.__module__ for obj in EXPORTS.values() if not _pending(obj.__module__)}
     assert {"specgeo.descriptors.hks", "specgeo.correspondence.pipeline",
             "specgeo.correspondence.maps", "specgeo.inverse.hearing", "specgeo.retrieval.labels",
+            "specgeo.processing.compression", "specgeo.processing.symmetry",
             "specgeo.viz.render", "specgeo.viz.compare"} <= documented
     for entry in NUMPYDOC_PENDING:                # the allow-list only shrinks
         assert any(obj.__module__ == entry or obj.__module__.startswith(entry + ".")

@@ -73,7 +73,8 @@ CLUSTER_TOL = 1e-8
 
 # ------------------------------------------------------------------------- the basis
 def _canonical(vectors: np.ndarray) -> np.ndarray:
-    """A canonical orthonormal basis of span(vectors) (n, m): greedy pivoted QR of the rows —
+    """A canonical orthonormal basis of span(vectors) (n, m): greedy pivoted QR of the rows
+    —
     pivot the vertex whose row is longest (ties within 1e-6: the lowest index), take the
     direction of that row, deflate; each new vector is positive at its pivot."""
     A = vectors.T.copy()                                   # (m, n)
@@ -90,8 +91,29 @@ def _canonical(vectors: np.ndarray) -> np.ndarray:
 @deprecated_signature(keyword_only=("method",))
 def combinatorial_basis(mesh: Mesh, k: int, *, method: str = "auto") -> Basis:
     """The first k eigenpairs of the combinatorial Laplacian ``D − A`` of the mesh
-    connectivity, reproducible (canonical inside clusters of equal eigenvalues, so the
-    eigensolver ``method`` of :func:`~specgeo.spectrum.eigenbasis` does not matter)."""
+    connectivity,
+    reproducible: canonical inside clusters of equal eigenvalues, so the eigensolver
+    ``method`` of :func:`~specgeo.spectrum.eigenbasis` does not matter.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    k : int
+        Eigenpairs, in ``[1, n]``.
+    method : str
+        The eigensolver (:func:`~specgeo.spectrum.eigenbasis`).
+
+    Returns
+    -------
+    Basis
+
+    Raises
+    ------
+    InputError
+        If ``k`` is out of range.
+    MeshError
+        If the mesh has unreferenced vertices (no connectivity to encode them).
+    """
     if not mesh.referenced.all():
         raise MeshError(f"{int((~mesh.referenced).sum())} vertices are in no face; remove them "
                         "first (specgeo.mesh.repair): the connectivity cannot place them")
@@ -135,7 +157,8 @@ def _check_bits(bits) -> int:
 
 
 def _grid(values: np.ndarray, bits: int, edges: np.ndarray):
-    """Per-band, per-column ranges (bands, c, 2) and the b-bit integers of ``values`` (k, c)."""
+    """Per-band, per-column ranges (bands, c, 2) and the b-bit integers of ``values`` (k,
+    c)."""
     ranges = np.stack([np.stack([values[a:b].min(0), values[a:b].max(0)], -1)
                        for a, b in zip(edges[:-1], edges[1:])])
     return ranges, _quantize(values, bits, edges, ranges)
@@ -172,7 +195,18 @@ def _unpack(data: bytes, count: int, bits: int) -> np.ndarray:
 
 def quantize_coordinates(vertices, bits: int) -> np.ndarray:
     """Plain coordinate quantization: each axis on a uniform ``2^b − 1``-step grid over the
-    bounding box (the baseline of the rate–distortion comparison, ``3b`` bits per vertex)."""
+    bounding box (the baseline of the rate–distortion comparison, ``3b`` bits per vertex).
+
+    Parameters
+    ----------
+    vertices : (n, 3) array_like
+    bits : int
+
+    Returns
+    -------
+    (n, 3) ndarray
+        The dequantized coordinates.
+    """
     x = coordinates(vertices)
     bits = _check_bits(bits)
     edges = np.array([0, len(x)])
@@ -182,8 +216,29 @@ def quantize_coordinates(vertices, bits: int) -> np.ndarray:
 
 # -------------------------------------------------------------------- encode, decode
 def encode(mesh: Mesh, k: int, bits: int, basis: Basis | None = None) -> bytes:
-    """The Karni–Gotsman byte string of ``mesh`` with k coefficients of b bits
-    (``basis`` = :func:`combinatorial_basis` of the mesh, computed if not given)."""
+    """The Karni–Gotsman byte string of a mesh (Karni & Gotsman, "Spectral compression of
+    mesh geometry", SIGGRAPH 2000): the faces and k spectral coefficients of
+    the coordinates quantized to ``bits`` bits.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    k : int
+        Coefficients kept.
+    bits : int
+        Bits per coefficient, in [1, 32].
+    basis : Basis, optional
+        :func:`combinatorial_basis` of the mesh (computed if not given).
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    InputError
+        On ``k`` or ``bits`` out of range.
+    """
     if not isinstance(mesh, Mesh):
         raise TypeError(f"expected a Mesh, got {type(mesh).__name__}")
     bits, k = _check_bits(bits), check_k(k)
@@ -212,14 +267,16 @@ def _fail(source, problem):
 def decode_memory(n: int, m: int, k: int) -> int:
     """Estimated peak working memory (bytes) of decoding n vertices, m faces and k
     coefficients: the faces (u32 and int64), the vertices, and the eigensolver (dense
-    ``8n²`` twice below the dense limit, else about four blocks of ``k + guard`` vectors)."""
+    ``8n²`` twice below the dense limit, else about four blocks of ``k + guard``
+    vectors)."""
     guard = max(8, k // 10)
     solver = 16 * n * n if n <= 1500 else 32 * n * (k + 2 * guard)
     return 36 * m + 48 * n + solver
 
 
 def _inflate(block: bytes, size: int, source) -> bytes:
-    """LZMA-decode ``block`` to exactly ``size`` bytes, never producing more than size + 1."""
+    """LZMA-decode ``block`` to exactly ``size`` bytes, never producing more than size +
+    1."""
     dec = lzma.LZMADecompressor(memlimit=LZMA_MEMLIMIT)  # bounds the dictionary, too
     try:
         out = dec.decompress(block, max_length=size + 1)
@@ -234,13 +291,25 @@ def _inflate(block: bytes, size: int, source) -> bytes:
 
 @deprecated_signature(keyword_only=("source", "max_memory"))
 def decode(data: bytes, *, source="<bytes>", max_memory: int = MAX_MEMORY) -> Mesh:
-    """The Mesh encoded in ``data`` (basis rebuilt from the connectivity).
+    """The Mesh encoded in ``data`` (the basis is rebuilt from the connectivity).
 
     Hostile input is refused before any allocation it controls: the magic, version and
     CRC-32; every header count against the file size (the byte length is exact) and the
     format's limits (1 ≤ bits ≤ 32, 1 ≤ k ≤ n ≤ 3m — every vertex is in a face —, an LZMA
-    expansion of at most :data:`MAX_FACE_RATIO`, a working memory
-    :func:`decode_memory` ≤ ``max_memory``); LZMA is decoded with a bounded output size.
+    expansion of at most :data:`MAX_FACE_RATIO`, a working memory :func:`decode_memory` ≤
+    ``max_memory``); LZMA is decoded with a bounded output size.
+
+    Parameters
+    ----------
+    data : bytes
+    source : str
+        The name used in error messages (a file name).
+    max_memory : int
+        Bytes of working memory the decoder may use.
+
+    Returns
+    -------
+    Mesh
 
     Raises
     ------
@@ -292,8 +361,29 @@ def decode(data: bytes, *, source="<bytes>", max_memory: int = MAX_MEMORY) -> Me
 
 
 def compress(mesh: Mesh, path, k: int, bits: int = 8, basis: Basis | None = None) -> int:
-    """Write the Karni–Gotsman encoding of ``mesh`` to ``path``; returns the file size
-    (``basis`` as in :func:`encode`)."""
+    """Write the Karni–Gotsman encoding of a mesh to a file (atomically).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    path : str or Path
+    k : int
+        Coefficients kept.
+    bits : int
+        Bits per coefficient.
+    basis : Basis, optional
+        As in :func:`encode`.
+
+    Returns
+    -------
+    int
+        The file size in bytes.
+
+    Raises
+    ------
+    InputError
+        As :func:`encode`.
+    """
     data = encode(mesh, k, bits, basis)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -304,8 +394,23 @@ def compress(mesh: Mesh, path, k: int, bits: int = 8, basis: Basis | None = None
 
 @deprecated_signature(keyword_only=("max_memory",))
 def decompress(path, *, max_memory: int = MAX_MEMORY) -> Mesh:
-    """Read a file written by :func:`compress` (raises :class:`CompressedFormatError`;
-    ``max_memory`` as in :func:`decode`)."""
+    """Read a file written by :func:`compress`.
+
+    Parameters
+    ----------
+    path : str or Path
+    max_memory : int
+        As in :func:`decode`.
+
+    Returns
+    -------
+    Mesh
+
+    Raises
+    ------
+    CompressedFormatError
+        For a file that cannot be decoded (or read).
+    """
     path = Path(path)
     try:
         data = path.read_bytes()
@@ -322,9 +427,22 @@ def geometry_bits(k: int, bits: int) -> int:
 
 # ------------------------------------------------------------------------ error metrics
 def visual_error(mesh: Mesh, vertices) -> float:
-    """Karni–Gotsman's visual metric ``(‖X − X'‖ + ‖GL(X) − GL(X')‖) / (2√n · d)`` with
+    """Karni–Gotsman's visual metric (Karni & Gotsman, "Spectral compression of mesh
+    geometry", SIGGRAPH 2000): ``(‖X − X'‖ + ‖GL(X) − GL(X')‖) / (2√n · d)`` with
     ``GL(v)_i = v_i − Σ_j w_ij v_j / Σ_j w_ij``, ``w_ij = 1/‖v_i − v_j‖`` on the original
-    mesh, d its bounding-box diagonal: geometric plus smoothness (normal) error."""
+    mesh, d its bounding-box diagonal: geometric plus smoothness (normal) error.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The original.
+    vertices : (n, 3) array_like
+        The decoded coordinates.
+
+    Returns
+    -------
+    float
+    """
     x, y = mesh.vertices, coordinates(vertices, mesh.n_vertices)
     e = mesh.edges
     w = 1.0 / np.maximum(np.linalg.norm(x[e[:, 0]] - x[e[:, 1]], axis=1), 1e-300)
@@ -338,20 +456,48 @@ def visual_error(mesh: Mesh, vertices) -> float:
 
 
 def rms_error(mesh: Mesh, vertices) -> float:
-    """RMS vertex distance over the bounding-box diagonal of ``mesh``."""
+    """RMS vertex distance over the bounding-box diagonal of the mesh.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The original.
+    vertices : (n, 3) array_like
+        The decoded coordinates.
+
+    Returns
+    -------
+    float
+    """
     x, y = mesh.vertices, coordinates(vertices, mesh.n_vertices)
     d = float(np.linalg.norm(np.ptp(x, axis=0)))
     return float(np.sqrt(np.mean(np.sum((x - y) ** 2, axis=1))) / d)
 
 
 def rate_distortion(mesh: Mesh, ks, bits, basis: Basis | None = None) -> dict:
-    """Rate–distortion of Karni–Gotsman coding for every (k, b) pair of ``ks × bits``, and of
+    """Rate–distortion of Karni–Gotsman coding for every (k, b) pair of ``ks × bits``, and
+    of
     plain b-bit coordinate quantization for every b.
 
-    Returns ``{"spectral": rows, "plain": rows}``, each row a dict with ``k`` (n for plain),
-    ``bits``, ``bpv`` (geometry bits per vertex), ``rms`` (:func:`rms_error`) and ``visual``
-    (:func:`visual_error`).  Decoding is done in memory on ``basis`` (default: the
-    combinatorial basis with max(ks) eigenpairs) — the same numbers as through a file.
+    Parameters
+    ----------
+    mesh : Mesh
+    ks, bits : sequence of int
+    basis : Basis, optional
+        Decoding is done in memory on it (default: the combinatorial basis with max(ks)
+        eigenpairs) — the same numbers as through a file.
+
+    Returns
+    -------
+    dict
+        ``{"spectral": rows, "plain": rows}``, each row a dict with ``k`` (n for plain),
+        ``bits``, ``bpv`` (geometry bits per vertex), ``rms`` (:func:`rms_error`) and
+        ``visual`` (:func:`visual_error`).
+
+    Raises
+    ------
+    InputError
+        On a size out of range.
     """
     ks = sorted(check_k(k) for k in np.atleast_1d(ks))
     bl = [_check_bits(b) for b in np.atleast_1d(bits)]
@@ -391,12 +537,30 @@ def farthest_points(vertices, count: int, start: int = 0) -> np.ndarray:
 
 @deprecated_signature(keyword_only=("anchors",))
 def highpass_quantization(mesh: Mesh, bits: int, *, anchors: int = 16) -> tuple[np.ndarray, float]:
-    """Quantize the differential coordinates ``δ = L_u X`` to b bits (per-axis grid over
-    their range), store ``anchors`` farthest-point anchor vertices at b bits too, and decode
-    by least squares ``(L_uᵀL_u + I_Aᵀ I_A) X = L_uᵀ δ_q + I_Aᵀ X_A``.
+    """High-pass quantization (Sorkine, Cohen-Or & Toledo, "High-pass quantization for mesh
+    encoding", SGP 2003): quantize the differential coordinates ``δ = L_u X`` to b bits
+    (per-axis grid over their range), store ``anchors`` farthest-point anchor vertices at b
+    bits too, and decode by least squares ``(L_uᵀL_u + I_Aᵀ I_A) X = L_uᵀ δ_q + I_Aᵀ X_A``.
 
-    Returns the decoded (n, 3) vertices and the rate in bits per vertex,
-    ``3b (n + anchors) / n`` plus the two range tables."""
+    Parameters
+    ----------
+    mesh : Mesh
+    bits : int
+    anchors : int
+        Anchor vertices.
+
+    Returns
+    -------
+    vertices : (n, 3) ndarray
+        The decoded coordinates.
+    rate : float
+        Bits per vertex, ``3b (n + anchors) / n`` plus the two range tables.
+
+    Raises
+    ------
+    MeshError
+        If the mesh has unreferenced vertices.
+    """
     if not isinstance(mesh, Mesh):
         raise TypeError(f"expected a Mesh, got {type(mesh).__name__}")
     bits = _check_bits(bits)

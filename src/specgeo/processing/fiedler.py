@@ -41,13 +41,46 @@ def _basis(mesh, k: int, op: Operator | None, basis: Basis | None) -> Basis:
 
 def fiedler_vector(mesh: Mesh, *, op: Operator | None = None,
                    basis: Basis | None = None) -> np.ndarray:
-    """φ₂ (n,) of the cotangent Laplacian (or of ``op`` / ``basis``); connected shapes only."""
+    """The Fiedler vector φ₂ (Fiedler, "Algebraic connectivity of graphs", Czech. Math. J.
+    1973) of the cotangent Laplacian (or of ``op`` / ``basis``); connected shapes only.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+
+    Returns
+    -------
+    (n,) ndarray
+
+    Raises
+    ------
+    OperatorError
+        If the shape is not connected (more than one zero mode).
+    """
     return _basis(mesh, 2, op, basis).eigenvectors[:, 1].copy()
 
 
 def fiedler_order(mesh: Mesh, *, op: Operator | None = None,
                   basis: Basis | None = None) -> np.ndarray:
-    """Vertex indices sorted by the Fiedler vector (a streaming order)."""
+    """Vertex indices sorted by the Fiedler vector (a streaming order; Isenburg & Lindstrom,
+    "Streaming meshes", IEEE Visualization 2005).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+
+    Returns
+    -------
+    (n,) ndarray of int
+    """
     return np.argsort(fiedler_vector(mesh, op=op, basis=basis), kind="stable")
 
 
@@ -59,9 +92,20 @@ def _order(mesh: Mesh, order) -> np.ndarray:
 
 
 def front_widths(mesh: Mesh, order) -> np.ndarray:
-    """Front width after each vertex of ``order`` is streamed: the number of streamed
-    vertices that still have an unstreamed neighbour.  Its maximum is the vertex separation
-    of the order; a good streaming order keeps it small."""
+    """Front width after each vertex of ``order`` is streamed: the number of streamed vertices
+    that still have an unstreamed neighbour.  Its maximum is the vertex separation of the
+    order; a good streaming order keeps it small.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    order : (n,) array_like of int
+        A permutation of the vertices.
+
+    Returns
+    -------
+    (n,) ndarray of int
+    """
     o = _order(mesh, order)
     pos = np.empty(len(o), np.int64)
     pos[o] = np.arange(len(o))
@@ -76,8 +120,19 @@ def front_widths(mesh: Mesh, order) -> np.ndarray:
 
 
 def reorder(mesh: Mesh, order) -> Mesh:
-    """The mesh with its vertices in ``order`` and its faces sorted by the arrival of their
-    last vertex (the order a streaming reader can emit them)."""
+    """The mesh with its vertices in ``order`` and its faces sorted by the arrival of their last
+    vertex (the order a streaming reader can emit them).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    order : (n,) array_like of int
+        A permutation of the vertices.
+
+    Returns
+    -------
+    Mesh
+    """
     o = _order(mesh, order)
     pos = np.empty(len(o), np.int64)
     pos[o] = np.arange(len(o))
@@ -88,8 +143,22 @@ def reorder(mesh: Mesh, order) -> Mesh:
 @deprecated_signature(keyword_only=("balanced",))
 def spectral_bisection(mesh: Mesh, *, balanced: bool = False, op: Operator | None = None,
                        basis: Basis | None = None) -> np.ndarray:
-    """Boolean labels of a two-way cut: ``φ₂ > 0`` (the nodal domains of the Fiedler vector)
-    or, with ``balanced=True``, ``φ₂`` above its median (two halves of equal vertex count)."""
+    """A two-way cut: ``φ₂ > 0`` (the nodal domains of the Fiedler vector) or, with
+    ``balanced=True``, ``φ₂`` above its median (two halves of equal vertex count).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    balanced : bool
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+
+    Returns
+    -------
+    (n,) ndarray of bool
+    """
     f = fiedler_vector(mesh, op=op, basis=basis)
     return f > (np.median(f) if balanced else 0.0)
 
@@ -97,8 +166,31 @@ def spectral_bisection(mesh: Mesh, *, balanced: bool = False, op: Operator | Non
 @deprecated_signature(renamed={"random_state": "seed"})
 def segment(mesh: Mesh, n_segments: int, k: int | None = None, *, op: Operator | None = None,
             basis: Basis | None = None, seed: int = 0) -> np.ndarray:
-    """Labels (n,) in ``0..n_segments−1`` by k-means on ``(φ_i/√λ_i)_{i=2..k+1}`` (default
-    k = n_segments), initialized by k-means++ with ``seed`` and 10 restarts."""
+    """k-way segmentation by k-means (scikit-learn) on the commute-time embedding
+    ``(φ_i/√λ_i)_{i=2..k+1}``, initialized by k-means++ with ``seed`` and 10 restarts.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    n_segments : int
+    k : int, optional
+        Embedding dimension (default ``n_segments``).
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+    seed : int
+
+    Returns
+    -------
+    (n,) ndarray of int
+        Labels in ``0..n_segments−1``.
+
+    Raises
+    ------
+    InputError
+        On a non-positive count.
+    """
     from sklearn.cluster import KMeans
 
     c = check_k(n_segments, "n_segments")

@@ -33,12 +33,40 @@ def _field(basis: Basis, f) -> np.ndarray:
 
 
 def analysis(basis: Basis, f) -> np.ndarray:
-    """MHT coefficients ``f̂ = Φᵀ B f``: (k,) for an (n,) field, (k, c) for (n, c)."""
+    """MHT coefficients ``f̂ = Φᵀ B f`` (the manifold harmonic transform; Vallet & Lévy,
+    "Spectral geometry processing with manifold harmonics", Eurographics 2008).
+
+    Parameters
+    ----------
+    basis : Basis
+    f : (n,) or (n, c) array_like
+
+    Returns
+    -------
+    (k,) or (k, c) ndarray
+    """
     return basis.project(_field(basis, f))
 
 
 def synthesis(basis: Basis, coefficients, k: int | None = None) -> np.ndarray:
-    """Inverse MHT ``Σ_{i<k} f̂_i φ_i`` of (k,) or (k, c) coefficients (default: all)."""
+    """Inverse MHT ``Σ_{i<k} f̂_i φ_i``.
+
+    Parameters
+    ----------
+    basis : Basis
+    coefficients : (k,) or (k, c) array_like
+    k : int, optional
+        Coefficients used (default: all).
+
+    Returns
+    -------
+    (n,) or (n, c) ndarray
+
+    Raises
+    ------
+    InputError
+        If the coefficients do not fit the basis or ``k`` is out of range.
+    """
     c = np.asarray(coefficients, dtype=np.float64)
     if c.ndim not in (1, 2) or c.shape[0] != basis.k:
         raise InputError(f"coefficients must be (k,) or (k, c) with k = {basis.k}, got {c.shape}")
@@ -50,10 +78,25 @@ def synthesis(basis: Basis, coefficients, k: int | None = None) -> np.ndarray:
 
 def band_energy(basis: Basis, f, bands=None) -> np.ndarray:
     """Energy ``Σ_{i∈band} |f̂_i|²`` per band (summed over the c components of a field).
+    The total is ``‖P_k f‖²_B``, which equals ``‖f‖²_B`` when the basis is complete (Parseval).
 
-    ``bands``: ``None`` — one value per eigenpair (k,); an int b — b bands of (nearly) equal
-    index width; a sequence of increasing index edges ``[e₀ = 0, …, e_b = k]``.  The total is
-    ``‖P_k f‖²_B``, which equals ``‖f‖²_B`` when the basis is complete (Parseval).
+    Parameters
+    ----------
+    basis : Basis
+    f : (n,) or (n, c) array_like
+    bands : None, int or sequence of int
+        ``None``: one value per eigenpair (k,); an int b: b bands of (nearly) equal index
+        width; a sequence of increasing index edges ``[e₀ = 0, …, e_b = k]``.
+
+    Returns
+    -------
+    ndarray
+        One energy per band.
+
+    Raises
+    ------
+    InputError
+        On bad band edges.
     """
     coef = analysis(basis, f).reshape(basis.k, -1)
     per = np.einsum("ic,ic->i", coef, coef)
@@ -75,9 +118,25 @@ def band_energy(basis: Basis, f, bands=None) -> np.ndarray:
 
 def reconstruct(shape, k: int, basis: Basis | None = None):
     """The shape rebuilt from the first ``k`` MHT coefficients of its coordinates,
-    ``X_k = Φ_k Φ_kᵀ B X`` (a Mesh with the same faces if ``shape`` is a Mesh, else (n, 3)).
+    ``X_k = Φ_k Φ_kᵀ B X``.
 
-    ``basis`` defaults to the cotangent (FEM mass) eigenbasis of the mesh."""
+    Parameters
+    ----------
+    shape : Mesh or (n, 3) array_like
+    k : int
+    basis : Basis, optional
+        Default: the cotangent (FEM mass) eigenbasis of the mesh.
+
+    Returns
+    -------
+    Mesh or (n, 3) ndarray
+        A Mesh with the same faces if ``shape`` is a Mesh.
+
+    Raises
+    ------
+    InputError
+        If ``k`` exceeds the basis or the basis does not fit the shape.
+    """
     k = check_k(k)
     b = basis_of(shape, k, basis)
     x = coordinates(shape, b.n)
@@ -85,8 +144,25 @@ def reconstruct(shape, k: int, basis: Basis | None = None):
 
 
 def reconstruction_error(shape, ks, basis: Basis) -> np.ndarray:
-    """RMS error ``‖X − X_k‖_B / √A`` (a length; A = total mass) of the reconstruction from the
-    first k coefficients, for each k of ``ks``; zero, to rounding, with a complete basis."""
+    """RMS error ``‖X − X_k‖_B / √A`` (a length; A = total mass) of the reconstruction from
+    the
+    first k coefficients, for each k of ``ks``; zero, to rounding, with a complete basis.
+
+    Parameters
+    ----------
+    shape : Mesh or (n, 3) array_like
+    ks : sequence of int
+    basis : Basis
+
+    Returns
+    -------
+    (len(ks),) ndarray
+
+    Raises
+    ------
+    InputError
+        If a k exceeds the basis or the basis does not fit the shape.
+    """
     x = coordinates(shape, basis.n)
     ks = [check_k(k) for k in np.atleast_1d(ks)]
     if max(ks) > basis.k:

@@ -60,10 +60,21 @@ def _compact(vertices, faces, labels) -> tuple[Mesh, np.ndarray]:
 
 
 def qem_decimate(mesh: Mesh, target_vertices: int) -> tuple[Mesh, np.ndarray]:
-    """Quadric-error decimation to about ``target_vertices`` vertices (fast-simplification).
+    """Quadric-error decimation (Garland & Heckbert, "Surface simplification using quadric
+    error metrics", SIGGRAPH 1997; the ``fast-simplification`` package, extra
+    ``specgeo[simplify]``) to about ``target_vertices`` vertices.
 
-    Returns the coarse mesh and the (n,) map from each fine vertex to the coarse vertex it was
-    collapsed into."""
+    Parameters
+    ----------
+    mesh : Mesh
+    target_vertices : int
+
+    Returns
+    -------
+    coarse : Mesh
+    mapping : (n,) ndarray of int
+        The coarse vertex each fine vertex was collapsed into.
+    """
     import fast_simplification
 
     _mesh(mesh)
@@ -220,12 +231,23 @@ class _Collapser:
 
 
 def spectral_decimate(mesh: Mesh, target_vertices, k: int = 20):
-    """Decimate to ``target_vertices`` by spectrum-driven edge collapses (module docstring),
-    keeping the first ``k`` non-zero eigenpairs of the cotangent (lumped mass) operator.
+    """Decimate by spectrum-driven edge collapses (module docstring), keeping the first ``k``
+    non-zero eigenpairs of the cotangent (lumped mass) operator.  Pure Python edge
+    collapses: a few thousand collapses a minute.
 
-    Returns the coarse mesh and the (n,) fine → coarse vertex map; for a sequence of targets,
-    one collapse sequence serves them all and a list of (mesh, map) pairs comes back, in the
-    order given.  Pure Python edge collapses: a few thousand collapses a minute."""
+    Parameters
+    ----------
+    mesh : Mesh
+    target_vertices : int or sequence of int
+        One collapse sequence serves every target.
+    k : int
+
+    Returns
+    -------
+    (Mesh, (n,) ndarray) or list of them
+        The coarse mesh and the fine → coarse vertex map; a list, in the order given, for a
+        sequence of targets.
+    """
     _mesh(mesh)
     many = not np.isscalar(target_vertices)
     targets = [_target(mesh, t) for t in np.atleast_1d(target_vertices)]
@@ -271,10 +293,28 @@ def spectrum_change(fine: Mesh, coarse: Mesh, mapping, k: int = 20,
                     *, mass: str = "fem") -> dict:
     """How the first ``k`` non-zero eigenpairs move from ``fine`` to ``coarse``.
 
-    Returns ``{"fine": λ (k,), "coarse": λ (k,), "relative_error": |λ_c − λ_f|/λ_f (k,),
-    "angles": principal angles (k,) in radians, ascending}`` — the angles between
-    span(φ_2..φ_{k+1}) on the fine mesh and the coarse eigenfunctions prolonged by
-    ``mapping`` (fine → coarse vertex), in the fine lumped-mass inner product."""
+    Parameters
+    ----------
+    fine, coarse : Mesh
+    mapping : (n_fine,) array_like of int
+        The coarse vertex of each fine vertex.
+    k : int
+    mass : str
+        The mass kind of both operators.
+
+    Returns
+    -------
+    dict
+        ``{"fine": λ (k,), "coarse": λ (k,), "relative_error": |λ_c − λ_f|/λ_f (k,),
+        "angles": principal angles (k,) in radians, ascending}`` — the angles between
+        span(φ_2..φ_{k+1}) on the fine mesh and the coarse eigenfunctions prolonged by
+        ``mapping``, in the fine lumped-mass inner product.
+
+    Raises
+    ------
+    InputError
+        If ``mapping`` does not fit the meshes.
+    """
     _mesh(fine), _mesh(coarse)
     k = check_k(k)
     m = np.asarray(mapping)

@@ -48,9 +48,20 @@ from ._common import check_k
 
 @dataclass(frozen=True)
 class Symmetry:
-    """A detected intrinsic symmetry: the vertex map ``T`` (n,), the sign of each selected
-    eigenfunction, their indices in the basis, and the score of the sign vector (0 = the
-    reflected GPS embedding falls exactly on itself)."""
+    """A detected intrinsic symmetry.
+
+    Attributes
+    ----------
+    map : (n,) ndarray of int
+        The vertex map T (an involution up to the discretization).
+    signs : ndarray
+        The sign of each selected eigenfunction.
+    indices : ndarray
+        Their indices in the basis.
+    score : float
+        The score of the sign vector (0 = the reflected GPS embedding falls exactly on
+        itself).
+    """
 
     map: np.ndarray
     signs: np.ndarray
@@ -136,14 +147,43 @@ def intrinsic_symmetry(mesh_or_basis, k_search: int = 8, *, k: int = 60, check: 
                        candidates: int = 4, refine: int = 4, k_refine: int = 20, beam: int = 8,
                        sample: int = 1000, min_gap: float = 0.05,
                        seed: int = 0) -> Symmetry:
-    """The best non-trivial intrinsic symmetry of a shape (module docstring).
+    """The best non-trivial intrinsic symmetry of a shape (module docstring; Ovsjanikov, Sun &
+    Guibas, "Global intrinsic symmetries of shapes", SGP 2008).
 
-    ``mesh_or_basis`` is a Mesh (k cotangent eigenpairs are computed) or a Basis.  The best
-    ``candidates`` sign vectors are each refined by ``refine`` rounds of spectral ICP with
-    the first ``k_refine`` non-constant eigenfunctions; the one with the smallest ICP
-    residual wins, among those whose C is not the identity in disguise (at least one
-    eigenfunction flipped: ``trace C ≤ k_refine − 2``).  ``refine=0`` returns the plain sign
-    map of the best candidate."""
+    Parameters
+    ----------
+    mesh_or_basis : Mesh or Basis
+        A Mesh (``k`` cotangent eigenpairs are computed) or a Basis.
+    k_search : int
+        Simple eigenfunctions whose signs are searched.
+    k : int
+        Eigenpairs computed for a Mesh.
+    check : int
+        Simple eigenfunctions that score a candidate.
+    candidates : int
+        Best sign vectors refined.
+    refine : int
+        Rounds of spectral ICP per candidate (0: the plain sign map of the best candidate).
+    k_refine : int
+        Non-constant eigenfunctions of the ICP.
+    beam, sample, min_gap : int, int, float
+        Beam width, vertices sampled for scoring, relative gap that makes an eigenvalue
+        simple.
+    seed : int
+
+    Returns
+    -------
+    Symmetry
+        The candidate with the smallest ICP residual among those whose C is not the identity
+        in disguise (at least one eigenfunction flipped: ``trace C ≤ k_refine − 2``).
+
+    Raises
+    ------
+    InputError
+        If every candidate refines to the identity.
+    SpectrumError
+        With fewer than two simple eigenvalues.
+    """
     if isinstance(mesh_or_basis, Basis):
         basis = mesh_or_basis
     elif isinstance(mesh_or_basis, Mesh):
@@ -179,11 +219,28 @@ def mirror_consensus(meshes, *, axis: int = 0, iterations: int = 10,
     """The extrinsic left–right map shared by registrations of one template (FAUST-like data
     that ship no symmetry map): a reference for evaluating :func:`intrinsic_symmetry`.
 
-    Each shape is mirrored across its ``axis`` coordinate and rigidly aligned to itself by
-    ICP (``iterations`` rounds, Kabsch on the best 80% of the nearest-neighbour pairs);
-    σ(i) is the vertex j, among the ``candidates`` nearest to the mirrored vertex i in each
-    shape, that minimizes the median over the shapes of ``‖mirror(X_s)_i − X_s(j)‖`` — a
-    consensus that the asymmetric poses of a few shapes cannot bias."""
+    Each shape is mirrored across its ``axis`` coordinate and rigidly aligned to itself by ICP
+    (``iterations`` rounds, Kabsch on the best 80 % of the nearest-neighbour pairs); σ(i) is
+    the vertex j, among the ``candidates`` nearest to the mirrored vertex i in each shape,
+    that minimizes the median over the shapes of ``‖mirror(X_s)_i − X_s(j)‖`` — a consensus
+    that the asymmetric poses of a few shapes cannot bias.
+
+    Parameters
+    ----------
+    meshes : sequence of Mesh
+        Registrations with the same vertex count.
+    axis : int
+    iterations, candidates : int
+
+    Returns
+    -------
+    (n,) ndarray of int
+
+    Raises
+    ------
+    InputError
+        If the vertex counts differ.
+    """
     meshes = list(meshes)
     if not meshes or any(not isinstance(m, Mesh) for m in meshes):
         raise TypeError("mirror_consensus takes a non-empty sequence of Meshes")

@@ -38,7 +38,21 @@ def _pair(a, b) -> tuple[Mesh, Mesh]:
 
 def band_exchange(low: Mesh, high: Mesh, k: int, basis: Basis | None = None) -> Mesh:
     """``X_high + P_k (X_low − X_high)``: the first k coefficients of ``low``, the others of
-    ``high``, in ``basis`` (default: the cotangent eigenbasis of ``high``)."""
+    ``high`` (Lévy, "Laplace–Beltrami eigenfunctions towards an algorithm that understands
+    geometry", SMI 2006).
+
+    Parameters
+    ----------
+    low, high : Mesh
+        Same connectivity.
+    k : int
+    basis : Basis, optional
+        Default: the cotangent eigenbasis of ``high``.
+
+    Returns
+    -------
+    Mesh
+    """
     _pair(low, high)
     b = basis_of(high, check_k(k), basis)
     d = coordinates(low, b.n) - high.vertices
@@ -47,13 +61,42 @@ def band_exchange(low: Mesh, high: Mesh, k: int, basis: Basis | None = None) -> 
 
 def pose_transfer(pose: Mesh, shape: Mesh, k: int = 5, basis: Basis | None = None) -> Mesh:
     """``shape`` in the pose of ``pose``: its first k coefficients replaced by those of
-    ``pose`` (default basis: the cotangent eigenbasis of ``shape``)."""
+    ``pose`` (Lévy, "Laplace–Beltrami eigenfunctions towards an algorithm that understands
+    geometry", SMI 2006).
+
+    Parameters
+    ----------
+    pose, shape : Mesh
+        Same connectivity.
+    k : int
+    basis : Basis, optional
+        Default: the cotangent eigenbasis of ``shape``.
+
+    Returns
+    -------
+    Mesh
+    """
     return band_exchange(pose, shape, k, basis)
 
 
 def detail_coating(base: Mesh, detail: Mesh, k: int = 50, basis: Basis | None = None) -> Mesh:
     """``base`` coated with the details of ``detail``: the coefficients beyond the first k
-    taken from ``detail`` (default basis: the cotangent eigenbasis of ``base``)."""
+    taken
+    from ``detail`` (Lévy, "Laplace–Beltrami eigenfunctions towards an algorithm that
+    understands geometry", SMI 2006).
+
+    Parameters
+    ----------
+    base, detail : Mesh
+        Same connectivity.
+    k : int
+    basis : Basis, optional
+        Default: the cotangent eigenbasis of ``base``.
+
+    Returns
+    -------
+    Mesh
+    """
     _pair(base, detail)
     return band_exchange(base, detail, k, basis_of(base, check_k(k), basis))
 
@@ -61,7 +104,20 @@ def detail_coating(base: Mesh, detail: Mesh, k: int = 50, basis: Basis | None = 
 @deprecated_signature(keyword_only=("high",))
 def band_distance(a, b, k: int, basis: Basis, *, high: bool = False) -> float:
     """RMS distance ``‖P_k (X_a − X_b)‖_B / √A`` between the low bands of two shapes (or
-    between their high bands ``(I − P_k)`` with ``high=True``) in ``basis`` (a length)."""
+    between their high bands ``(I − P_k)``), a length.
+
+    Parameters
+    ----------
+    a, b : Mesh or (n, 3) array_like
+    k : int
+    basis : Basis
+    high : bool
+        Compare the high bands.
+
+    Returns
+    -------
+    float
+    """
     basis = basis_of(a, check_k(k), basis)
     d = coordinates(a, basis.n) - coordinates(b, basis.n)
     low = basis.synthesize(basis.project(d))

@@ -53,10 +53,32 @@ def _chips(key: int, n_bits: int, r: int) -> np.ndarray:
 
 def embed_watermark(mesh: Mesh, bits, *, key: int = 0, strength: float = 1e-3, band=None,
                     basis: Basis | None = None) -> Mesh:
-    """``mesh`` with ``bits`` (0/1 sequence) embedded (module docstring).
+    """A mesh with bits embedded in its spectral coefficients (module docstring) (Ohbuchi,
+    Takahashi, Miyazawa & Mukaiyama, "Watermarking 3D polygonal meshes in the mesh spectral
+    domain", Graphics Interface 2001).
 
-    ``strength`` is α relative to the bounding-box diagonal; ``band = (start, stop)``
-    coefficient indices (default ``(1, 1 + 8·n_bits)``, after the centroid coefficient)."""
+    Parameters
+    ----------
+    mesh : Mesh
+    bits : sequence of 0/1
+    key : int
+        The seed of the spreading sequence.
+    strength : float
+        α relative to the bounding-box diagonal.
+    band : (start, stop), optional
+        Coefficient indices (default ``(1, 1 + 8·n_bits)``, after the centroid coefficient).
+    basis : Basis, optional
+        Default: the combinatorial basis of the mesh.
+
+    Returns
+    -------
+    Mesh
+
+    Raises
+    ------
+    InputError
+        On bits that are not 0/1, a band too small for them, or a non-positive strength.
+    """
     b = np.asarray(bits)
     if b.ndim != 1 or not np.isin(b, (0, 1)).all():
         raise InputError("bits must be a 1-D sequence of 0s and 1s")
@@ -72,9 +94,26 @@ def embed_watermark(mesh: Mesh, bits, *, key: int = 0, strength: float = 1e-3, b
 
 def detect_watermark(original: Mesh, suspect, n_bits: int, *, key: int = 0, band=None,
                      basis: Basis | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The bits hidden in ``suspect`` (a Mesh or (n, 3) coordinates on the connectivity of
-    ``original``) and the correlation ``q_j`` of each, as a length (divide by ``3rα`` for
-    1 = intact)."""
+    """The bits hidden in ``suspect`` and the correlation of each (Ohbuchi, Takahashi,
+    Miyazawa & Mukaiyama, "Watermarking 3D polygonal meshes in the mesh spectral domain",
+    Graphics Interface 2001).
+
+    Parameters
+    ----------
+    original : Mesh
+        The unmarked mesh.
+    suspect : Mesh or (n, 3) array_like
+        Coordinates on the connectivity of ``original``.
+    n_bits : int
+    key, band, basis
+        As for :func:`embed_watermark`.
+
+    Returns
+    -------
+    bits : (n_bits,) ndarray of int
+    correlation : (n_bits,) ndarray
+        ``q_j`` as a length (divide by ``3rα`` for 1 = intact).
+    """
     n_bits, start, r, basis = _layout(original, n_bits, band, basis)
     x = coordinates(suspect, original.n_vertices)
     d = basis.project(x - original.vertices)[start:start + n_bits * r]
@@ -83,7 +122,21 @@ def detect_watermark(original: Mesh, suspect, n_bits: int, *, key: int = 0, band
 
 
 def bit_error_rate(a, b) -> float:
-    """Fraction of differing bits between two equal-length bit sequences."""
+    """Fraction of differing bits between two equal-length bit sequences.
+
+    Parameters
+    ----------
+    a, b : array_like of 0/1
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        If the lengths differ.
+    """
     a, b = np.asarray(a), np.asarray(b)
     if a.shape != b.shape or a.ndim != 1:
         raise InputError(f"bit sequences must be 1-D and equal in length, got {a.shape}, {b.shape}")
