@@ -61,7 +61,9 @@ def test_zoomout_and_icp_recover_the_map_from_a_rough_start(pair):
     C = truth.to_functional(by.truncate(6), bx.truncate(6))
     noisy = FunctionalMap(C.C + 0.15 * np.random.default_rng(1).standard_normal(C.C.shape))
     assert np.mean(noisy.to_pointmap(bx, by).indices == truth.indices) < 0.9
-    _, T = zoomout(noisy, bx, by, k=40)
+    refined = zoomout(noisy, bx, by, k=40)
+    C40, T = refined                                   # a named tuple: unpacks as before
+    assert refined.fmap is C40 and refined.pointmap is T and C40.C.shape == (40, 40)
     assert np.mean(T.indices == truth.indices) > 0.99
     _, T = icp(FunctionalMap(C.C[:6, :6] + 0.05), bx, by)
     assert np.mean(T.indices == truth.indices) > 0.5

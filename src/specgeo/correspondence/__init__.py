@@ -11,12 +11,12 @@ from .fmap import FunctionalMapEnergy, fit_functional_map
 from .maps import FunctionalMap, PointMap
 from .partial import PartialMatch, match_partial
 from .pipeline import METHODS, Match, match
-from .refine import icp, zoomout
+from .refine import Refinement, icp, zoomout
 from .registration import match_features, register
 from .scale import unit_area
 from .study import run_study
 from .symmetry import reflection_symmetry
 
 __all__ = ["PointMap", "FunctionalMap", "fit_functional_map", "FunctionalMapEnergy", "icp",
-           "zoomout", "match", "Match", "METHODS", "evaluation", "register", "match_features",
+           "zoomout", "Refinement", "match", "Match", "METHODS", "evaluation", "register", "match_features",
            "run_study", "unit_area", "reflection_symmetry", "PartialMatch", "match_partial"]

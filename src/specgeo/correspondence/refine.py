@@ -35,6 +35,8 @@ vertex is used and C is the exact B-projection ``Φ_Yᵀ B_Y Φ_X[T]``.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from scipy.linalg import solve_triangular
 
@@ -43,6 +45,21 @@ from ..errors import IndexRangeError, InputError
 from ..spectrum.basis import Basis
 from .maps import FunctionalMap, PointMap, best_scoring_rows, nearest_rows
 from .scale import unit_area
+
+
+class Refinement(NamedTuple):
+    """The result of :func:`icp` and :func:`zoomout` (it unpacks as ``C, T = …``).
+
+    Attributes
+    ----------
+    fmap : FunctionalMap
+        The refined map X → Y.
+    pointmap : PointMap
+        Its dual dense point map Y → X.
+    """
+
+    fmap: FunctionalMap
+    pointmap: PointMap
 
 
 def _prepare(fmap: FunctionalMap, source: Basis, target: Basis, samples):
@@ -92,7 +109,7 @@ def _dual(C: np.ndarray, px: np.ndarray, py: np.ndarray, Cr: np.ndarray | None =
 
 @deprecated_signature(keyword_only=("iterations", "tol"))
 def icp(fmap: FunctionalMap, source: Basis, target: Basis, *, iterations: int = 10,
-        tol: float = 1e-10, samples=None) -> tuple[FunctionalMap, PointMap]:
+        tol: float = 1e-10, samples=None) -> Refinement:
     """Spectral ICP on a map X → Y.
 
     Parameters
@@ -108,9 +125,9 @@ def icp(fmap: FunctionalMap, source: Basis, target: Basis, *, iterations: int = 
 
     Returns
     -------
-    (FunctionalMap, PointMap)
-        The refined C (square, k = the smaller of its sizes; √(A_Y/A_X) times an orthogonal
-        matrix) and its dual dense point map Y → X.
+    Refinement
+        ``(fmap, pointmap)``: the refined C (square, k = the smaller of its sizes;
+        √(A_Y/A_X) times an orthogonal matrix) and its dual dense point map Y → X.
     """
     source, target, C, ratio, sx, sy = _prepare(fmap, source, target, samples)
     k = min(C.shape)
@@ -126,13 +143,13 @@ def icp(fmap: FunctionalMap, source: Basis, target: Basis, *, iterations: int = 
         if done:
             break
     T = _dual(C, source.eigenvectors, target.eigenvectors)
-    return FunctionalMap(ratio * C), PointMap(T, source.n)
+    return Refinement(FunctionalMap(ratio * C), PointMap(T, source.n))
 
 
 @deprecated_signature(renamed={"k_final": "k"}, keyword_only=("step", "n_samples", "seed"))
 def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k: int, *, step: int = 1,
             n_samples: int | None = None, seed: int = 0, samples=None,
-            bijective: bool = False) -> tuple[FunctionalMap, PointMap]:
+            bijective: bool = False) -> Refinement:
     """ZoomOut on a map X → Y from ``k = min(fmap sizes)`` up to ``k`` eigenfunctions
     (both shapes), ``step`` at a time.
 
@@ -153,8 +170,8 @@ def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k: int, *, step: 
 
     Returns
     -------
-    (FunctionalMap, PointMap)
-        The final (k, k) map X → Y and its dual dense point map Y → X.
+    Refinement
+        ``(fmap, pointmap)``: the final (k, k) map X → Y and its dual dense point map Y → X.
 
     Raises
     ------
@@ -199,4 +216,4 @@ def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k: int, *, step: 
         else:
             C = _induced(fx, fy, T, k, target)
     T = _dual(C, fx, fy, Cr)
-    return FunctionalMap(ratio * C), PointMap(T, source.n)
+    return Refinement(FunctionalMap(ratio * C), PointMap(T, source.n))
