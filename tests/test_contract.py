@@ -227,7 +227,7 @@ def test_the_deprecation_helper():
 
 # ------------------------------------------------------------------ docstrings
 #: modules (or packages) whose public callables lack a numpydoc ``Parameters`` section (an
-#: ``Attributes`` section for result dataclasses): the full pass is pending (issue 15 item
+#: ``Attributes`` section for result dataclasses and named tuples): the full pass is pending (issue 15 item
 #: 5; correspondence.partial belongs to another helper's branch); the list only shrinks
 NUMPYDOC_PENDING = {
     "specgeo", "specgeo.errors", "specgeo.filters", "specgeo.mesh", "specgeo.operators",
@@ -254,7 +254,9 @@ def test_numpydoc_parameters_where_done():
     for name, obj, sig in _functions():
         if _pending(obj.__module__):
             continue
-        section = "Attributes|Parameters" if dataclasses.is_dataclass(obj) else "Parameters"
+        record = dataclasses.is_dataclass(obj) or (inspect.isclass(obj) and issubclass(obj, tuple)
+                                                    and hasattr(obj, "_fields"))
+        section = "Attributes|Parameters" if record else "Parameters"
         takes = [p for p in sig.parameters if p not in ("self", "cls")]
         if takes and not re.search(rf"^({section})\n-{{10}}", inspect.getdoc(obj) or "", re.M):
             bad.append(name)

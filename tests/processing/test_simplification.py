@@ -62,7 +62,8 @@ def test_spectral_variant_keeps_the_low_spectrum_closer(ellipsoid):
     pytest.importorskip("fast_simplification")
     sizes = [120, 90, 60]
     for (s, ms), t in zip(spectral_decimate(ellipsoid, sizes, k=10), sizes):
-        q, mq = qem_decimate(ellipsoid, t)
+        q, mq = result = qem_decimate(ellipsoid, t)
+        assert result.mesh is q and result.mapping is mq
         es = spectrum_change(ellipsoid, s, ms, k=10)["relative_error"].mean()
         eq = spectrum_change(ellipsoid, q, mq, k=10)["relative_error"].mean()
         assert es < eq

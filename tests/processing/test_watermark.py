@@ -22,7 +22,9 @@ def marked():
 
 def test_exact_recovery_and_distortion(marked):
     m, basis, w = marked
-    bits, q = detect_watermark(m, w, 16, key=11, basis=basis)
+    found = detect_watermark(m, w, 16, key=11, basis=basis)
+    bits, q = found                                    # a named tuple
+    assert found.bits is bits and found.correlation is q
     np.testing.assert_array_equal(bits, BITS)
     alpha = 1e-3 * np.linalg.norm(np.ptp(m.vertices, axis=0))
     r = 8                                                    # coefficients per bit

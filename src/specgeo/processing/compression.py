@@ -41,6 +41,7 @@ from __future__ import annotations
 import lzma
 import struct
 import zlib
+from typing import NamedTuple
 from pathlib import Path
 
 import numpy as np
@@ -535,8 +536,23 @@ def farthest_points(vertices, count: int, start: int = 0) -> np.ndarray:
     return np.array(idx)
 
 
+class Quantized(NamedTuple):
+    """The result of :func:`highpass_quantization` (unpacks as ``vertices, bpv = …``).
+
+    Attributes
+    ----------
+    vertices : (n, 3) ndarray
+        The decoded coordinates.
+    rate : float
+        Bits per vertex.
+    """
+
+    vertices: np.ndarray
+    rate: float
+
+
 @deprecated_signature(keyword_only=("anchors",))
-def highpass_quantization(mesh: Mesh, bits: int, *, anchors: int = 16) -> tuple[np.ndarray, float]:
+def highpass_quantization(mesh: Mesh, bits: int, *, anchors: int = 16) -> Quantized:
     """High-pass quantization (Sorkine, Cohen-Or & Toledo, "High-pass quantization for mesh
     encoding", SGP 2003): quantize the differential coordinates ``δ = L_u X`` to b bits
     (per-axis grid over their range), store ``anchors`` farthest-point anchor vertices at b
@@ -551,10 +567,9 @@ def highpass_quantization(mesh: Mesh, bits: int, *, anchors: int = 16) -> tuple[
 
     Returns
     -------
-    vertices : (n, 3) ndarray
-        The decoded coordinates.
-    rate : float
-        Bits per vertex, ``3b (n + anchors) / n`` plus the two range tables.
+    Quantized
+        ``(vertices, rate)``: the decoded (n, 3) coordinates and the bits per vertex,
+        ``3b (n + anchors) / n`` plus the two range tables.
 
     Raises
     ------
@@ -576,7 +591,7 @@ def highpass_quantization(mesh: Mesh, bits: int, *, anchors: int = 16) -> tuple[
     normal = (Lu.T @ Lu + Ia.T @ Ia).tocsc()
     x = factorize(normal).solve(Lu.T @ delta_q + Ia.T @ anchor_q)
     n = mesh.n_vertices
-    return x, (3.0 * bits * (n + len(a)) + 2 * 6 * 64) / n
+    return Quantized(x, (3.0 * bits * (n + len(a)) + 2 * 6 * 64) / n)
 
 
 __all__ = ["CompressedFormatError", "combinatorial_basis", "quantize_coordinates", "encode",

@@ -26,6 +26,7 @@
 from __future__ import annotations
 
 import heapq
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
@@ -51,15 +52,30 @@ def _target(mesh: Mesh, target_vertices) -> int:
     return t
 
 
-def _compact(vertices, faces, labels) -> tuple[Mesh, np.ndarray]:
+class Decimation(NamedTuple):
+    """A coarse mesh and where each fine vertex went (unpacks as ``coarse, mapping = …``).
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The coarse mesh.
+    mapping : (n_fine,) ndarray of int
+        The coarse vertex each fine vertex was collapsed into.
+    """
+
+    mesh: Mesh
+    mapping: np.ndarray
+
+
+def _compact(vertices, faces, labels) -> Decimation:
     """Drop unreferenced vertices; relabel the fine → coarse map accordingly."""
     used = np.unique(faces)
     new = np.full(len(vertices), -1, np.int64)
     new[used] = np.arange(len(used))
-    return Mesh(vertices[used], new[faces]), new[labels]
+    return Decimation(Mesh(vertices[used], new[faces]), new[labels])
 
 
-def qem_decimate(mesh: Mesh, target_vertices: int) -> tuple[Mesh, np.ndarray]:
+def qem_decimate(mesh: Mesh, target_vertices: int) -> Decimation:
     """Quadric-error decimation (Garland & Heckbert, "Surface simplification using quadric
     error metrics", SIGGRAPH 1997; the ``fast-simplification`` package, extra
     ``specgeo[simplify]``) to about ``target_vertices`` vertices.
@@ -71,9 +87,9 @@ def qem_decimate(mesh: Mesh, target_vertices: int) -> tuple[Mesh, np.ndarray]:
 
     Returns
     -------
-    coarse : Mesh
-    mapping : (n,) ndarray of int
-        The coarse vertex each fine vertex was collapsed into.
+    Decimation
+        ``(mesh, mapping)``: the coarse mesh and the coarse vertex each fine vertex was
+        collapsed into.
     """
     import fast_simplification
 
@@ -244,9 +260,9 @@ def spectral_decimate(mesh: Mesh, target_vertices, k: int = 20):
 
     Returns
     -------
-    (Mesh, (n,) ndarray) or list of them
-        The coarse mesh and the fine → coarse vertex map; a list, in the order given, for a
-        sequence of targets.
+    Decimation or list of Decimation
+        ``(mesh, mapping)``: the coarse mesh and the fine → coarse vertex map; a list, in
+        the order given, for a sequence of targets.
     """
     _mesh(mesh)
     many = not np.isscalar(target_vertices)

@@ -22,6 +22,8 @@ out of scope.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..errors import InputError
@@ -49,6 +51,21 @@ def _layout(mesh: Mesh, n_bits: int, band, basis: Basis | None):
 
 def _chips(key: int, n_bits: int, r: int) -> np.ndarray:
     return np.random.default_rng(key).choice([-1.0, 1.0], size=(n_bits * r, 3))
+
+
+class Detection(NamedTuple):
+    """The result of :func:`detect_watermark` (unpacks as ``bits, q = …``).
+
+    Attributes
+    ----------
+    bits : (n_bits,) ndarray of int
+        The detected bits.
+    correlation : (n_bits,) ndarray
+        ``q_j`` of each bit, as a length.
+    """
+
+    bits: np.ndarray
+    correlation: np.ndarray
 
 
 def embed_watermark(mesh: Mesh, bits, *, key: int = 0, strength: float = 1e-3, band=None,
@@ -93,7 +110,7 @@ def embed_watermark(mesh: Mesh, bits, *, key: int = 0, strength: float = 1e-3, b
 
 
 def detect_watermark(original: Mesh, suspect, n_bits: int, *, key: int = 0, band=None,
-                     basis: Basis | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     basis: Basis | None = None) -> Detection:
     """The bits hidden in ``suspect`` and the correlation of each (Ohbuchi, Takahashi,
     Miyazawa & Mukaiyama, "Watermarking 3D polygonal meshes in the mesh spectral domain",
     Graphics Interface 2001).
@@ -110,15 +127,15 @@ def detect_watermark(original: Mesh, suspect, n_bits: int, *, key: int = 0, band
 
     Returns
     -------
-    bits : (n_bits,) ndarray of int
-    correlation : (n_bits,) ndarray
-        ``q_j`` as a length (divide by ``3rα`` for 1 = intact).
+    Detection
+        ``(bits, correlation)``: the (n_bits,) detected bits and each one's correlation
+        ``q_j``, as a length (divide by ``3rα`` for 1 = intact).
     """
     n_bits, start, r, basis = _layout(original, n_bits, band, basis)
     x = coordinates(suspect, original.n_vertices)
     d = basis.project(x - original.vertices)[start:start + n_bits * r]
     q = (d * _chips(key, n_bits, r)).reshape(n_bits, r * 3).sum(axis=1)
-    return (q > 0).astype(np.int64), q
+    return Detection((q > 0).astype(np.int64), q)
 
 
 def bit_error_rate(a, b) -> float:
