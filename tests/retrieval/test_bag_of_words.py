@@ -79,7 +79,7 @@ def test_binary_codes_estimate_angles():
     the standard deviation is ≤ √(1/4/4096) = 0.008, tolerance 4σ = 0.032."""
     rng = np.random.default_rng(4)
     X = rng.normal(size=(12, 16))
-    codes = BinaryCodes(4096, random_state=1).fit(X)
+    codes = BinaryCodes(4096, seed=1).fit(X)
     C = codes.encode(X)
     Y = X - codes.mean_
     cos = (Y @ Y.T) / np.outer(np.linalg.norm(Y, axis=1), np.linalg.norm(Y, axis=1))

@@ -30,6 +30,7 @@ import numpy as np
 from scipy.spatial.distance import cdist, pdist
 from threadpoolctl import threadpool_limits
 
+from .._deprecation import deprecated_signature
 from ..errors import InputError
 from ..io_safety import atomic_write
 from ..spectrum.basis import Basis
@@ -69,12 +70,14 @@ class Vocabulary:
     sigma : assignment width in standardized units (default: a quarter of the mean
         distance between words, set by :meth:`fit`).
     max_points : at most this many descriptors are pooled for k-means, the same number
-        from each shape, drawn with ``random_state``.
+        from each shape, drawn with ``seed``.
     log : take ``log`` of the descriptors first (for HKS, whose values span decades).
+    seed : the seed of the sampling and of k-means.
     """
 
+    @deprecated_signature(renamed={"random_state": "seed"})
     def __init__(self, size: int = 48, sigma: float | None = None, max_points: int = 50000,
-                 log: bool = False, random_state: int = 0):
+                 log: bool = False, seed: int = 0):
         if int(size) != size or size < 1:
             raise InputError(f"size must be a positive integer, got {size}")
         if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
@@ -82,7 +85,7 @@ class Vocabulary:
         if int(max_points) != max_points or max_points < size:
             raise InputError(f"max_points must be an integer ≥ size, got {max_points}")
         self.size, self.sigma, self.max_points = int(size), sigma, int(max_points)
-        self.log, self.random_state = bool(log), int(random_state)
+        self.log, self.seed = bool(log), int(seed)
 
     def _features(self, X) -> np.ndarray:
         X = _points(X)
@@ -99,7 +102,7 @@ class Vocabulary:
         shapes = [descriptors] if isinstance(descriptors, np.ndarray) else list(descriptors)
         if not shapes:
             raise InputError("no descriptors to fit a vocabulary on")
-        rng = np.random.default_rng(self.random_state)
+        rng = np.random.default_rng(self.seed)
         per = max(1, self.max_points // len(shapes))
         pool = []
         for X in shapes:
@@ -116,7 +119,7 @@ class Vocabulary:
         # one thread: MiniBatchKMeans' small OpenMP steps are 10–60× slower when their
         # threads compete for busy cores (measured: 3 s against 0.05 s for 600 points)
         with threadpool_limits(1):
-            km = MiniBatchKMeans(n_clusters=self.size, random_state=self.random_state,
+            km = MiniBatchKMeans(n_clusters=self.size, random_state=self.seed,
                                  n_init=3, batch_size=2048).fit((pool - self.mean_) / self.scale_)
         self.words_ = km.cluster_centers_
         if self.sigma is None:
@@ -162,7 +165,7 @@ class Vocabulary:
         self._check_fitted()
         return _save(path, _VOCAB, dict(size=self.size, sigma=self.sigma, sigma_=self.sigma_,
                                         max_points=self.max_points, log=self.log,
-                                        random_state=self.random_state),
+                                        random_state=self.seed),   # the file's key
                      words=self.words_, mean=self.mean_, scale=self.scale_)
 
     @classmethod
@@ -212,17 +215,20 @@ class TfIdf:
 
 
 class BinaryCodes:
-    """``bits``-bit codes ``sign(R (x − mean))`` with Gaussian random R (packed uint8)."""
+    """``bits``-bit codes ``sign(R (x − mean))`` with Gaussian random R (packed uint8),
+    drawn with ``seed`` (Charikar, "Similarity estimation techniques from rounding
+    algorithms", STOC 2002)."""
 
-    def __init__(self, bits: int = 64, random_state: int = 0):
+    @deprecated_signature(renamed={"random_state": "seed"})
+    def __init__(self, bits: int = 64, seed: int = 0):
         if int(bits) != bits or bits < 1:
             raise InputError(f"bits must be a positive integer, got {bits}")
-        self.bits, self.random_state = int(bits), int(random_state)
+        self.bits, self.seed = int(bits), int(seed)
 
     def fit(self, X) -> BinaryCodes:
         X = _points(X, "vectors")
         self.mean_ = X.mean(axis=0)
-        self.planes_ = np.random.default_rng(self.random_state).normal(size=(self.bits, X.shape[1]))
+        self.planes_ = np.random.default_rng(self.seed).normal(size=(self.bits, X.shape[1]))
         return self
 
     def encode(self, X) -> np.ndarray:
@@ -233,7 +239,7 @@ class BinaryCodes:
         return np.packbits((X - self.mean_) @ self.planes_.T > 0, axis=1)
 
     def save(self, path) -> Path:
-        return _save(path, _CODES, dict(bits=self.bits, random_state=self.random_state),
+        return _save(path, _CODES, dict(bits=self.bits, random_state=self.seed),  # file key
                      mean=self.mean_, planes=self.planes_)
 
     @classmethod
