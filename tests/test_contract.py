@@ -1,7 +1,8 @@
 """The code contract of docs/contract.md, checked on every public signature.
 
 Everything exported by ``specgeo`` and by its subpackages' ``__all__`` (the lazy PyTorch
-exports of :mod:`specgeo.inverse` included) is introspected: banned parameter names, the
+exports of :mod:`specgeo.inverse` and the ``__all__`` of exported submodules included) is
+introspected: banned parameter names, the
 deprecation aliases that replace them, keyword-only options in the upper layers, numpydoc
 ``Parameters`` sections, typed errors, and the CLI's shared options.  The allow-lists below
 are the work still to do (files another refactor owns); they may only shrink.
@@ -48,7 +49,7 @@ BANNED_EXCEPTIONS = {
 #: parameters with a default that may stay positional: sizes and optional data
 POSITIONAL_DEFAULTS = {"k", "t", "bits", "path", "basis", "energies", "coefficients", "values",
                        "fields", "queries", "csv_path", "traces2", "labels", "weights", "bands",
-                       "metric", "boundary", "targets"}
+                       "metric", "boundary", "targets", "samples", "thresholds", "fractions"}
 #: upper-layer callables whose options are still positional: the files another refactor
 #: (issue 15 items 2–3) is splitting; to be made keyword-only there
 KEYWORD_ONLY_PENDING = {
@@ -71,8 +72,13 @@ def _exports():
     for name in ("specgeo", "specgeo.filters", "specgeo.errors",
                  *(f"specgeo.{s}" for s in SUBPACKAGES)):
         module = importlib.import_module(name)
-        for attr in getattr(module, "__all__", ()):
-            obj = getattr(module, attr)
+        objs = [getattr(module, attr) for attr in getattr(module, "__all__", ())]
+        # a submodule in __all__ (correspondence.evaluation, kernels.truncated) exports its own
+        objs += [getattr(m, attr) for m in objs if inspect.ismodule(m)
+                 for attr in getattr(m, "__all__", None) or
+                 [a for a, o in vars(m).items() if not a.startswith("_")
+                  and getattr(o, "__module__", None) == m.__name__]]
+        for obj in objs:
             if inspect.ismodule(obj) or not callable(obj):
                 continue
             found.setdefault(f"{obj.__module__}.{obj.__qualname__}", obj)

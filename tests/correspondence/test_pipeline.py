@@ -53,7 +53,7 @@ def test_cmc_and_ranks_against_a_brute_force_count():
     ranks = ev.match_ranks(fx, fy, truth, chunk=7)
     d = np.linalg.norm(fx[:, None] - fy[None], axis=2)
     assert np.array_equal(ranks, [(d[i] < d[i, truth.indices[i]]).sum() for i in range(40)])
-    assert ev.cmc(ranks, 50, 0.02) == np.mean(ranks < 1)
+    assert ev.cmc(ranks, 50, fraction=0.02) == np.mean(ranks < 1)
     assert ev.cmc(np.zeros(5), 50) == 1.0
 
 

@@ -32,13 +32,35 @@ def _check_pair(predicted: PointMap, truth: PointMap):
 
 def geodesic_errors(target_mesh, predicted: PointMap, truth: PointMap, samples=None, *,
                     symmetry: PointMap | None = None, geodesic: str = "exact") -> np.ndarray:
-    """Normalized geodesic errors ``d_Y(T(x), T*(x)) / √area(Y)`` at the source vertices
-    ``samples`` (default all).
+    """Normalized geodesic errors ``d_Y(T(x), T*(x)) / √area(Y)`` (the protocol of Kim, Lipman
+    & Funkhouser, "Blended intrinsic maps", SIGGRAPH 2011).
 
-    One single-source geodesic is computed per distinct true target vertex (``geodesic``
-    ``"exact"``: pygeodesic's MMP, ``"heat"``: heat method, ~1 % accurate and far faster).
-    With ``symmetry`` (a map Y → Y), the error is the smaller of the errors to ``T*(x)``
-    and to its symmetric image."""
+    One single-source geodesic is computed per distinct true target vertex.
+
+    Parameters
+    ----------
+    target_mesh : Mesh
+        Y.
+    predicted, truth : PointMap
+        The map X → Y and the ground truth.
+    samples : array_like of int, optional
+        Source vertices evaluated (default all).
+    symmetry : PointMap, optional
+        A map Y → Y: the error is then the smaller of the errors to ``T*(x)`` and to its
+        symmetric image.
+    geodesic : ``"exact"`` or ``"heat"``
+        pygeodesic's MMP, or the heat method (~1 % accurate and far faster).
+
+    Returns
+    -------
+    (len(samples),) ndarray
+
+    Raises
+    ------
+    InputError
+        If the maps differ in size or do not point into the target mesh, or on another
+        ``geodesic``.
+    """
     from ..distances import ExactGeodesics, HeatGeodesicSolver
 
     _check_pair(predicted, truth)
@@ -69,24 +91,66 @@ def geodesic_errors(target_mesh, predicted: PointMap, truth: PointMap, samples=N
 
 
 def cumulative_curve(errors, thresholds=THRESHOLDS) -> tuple[np.ndarray, np.ndarray]:
-    """(thresholds, fraction of points with error ≤ threshold)."""
+    """The cumulative error curve: the fraction of points with error ≤ each threshold.
+
+    Parameters
+    ----------
+    errors : array_like
+    thresholds : array_like
+        Default 0 … 0.25 in 26 steps.
+
+    Returns
+    -------
+    thresholds, fractions : ndarray
+    """
     e = np.asarray(errors, dtype=np.float64)
     th = np.asarray(thresholds, dtype=np.float64)
     return th, (e[:, None] <= th[None, :]).mean(axis=0)
 
 
-def hit_rate(errors, threshold: float = 0.25) -> float:
-    """Fraction of matches within the normalized geodesic error ``threshold``."""
+@deprecated_signature(keyword_only=("threshold",))
+def hit_rate(errors, *, threshold: float = 0.25) -> float:
+    """Fraction of matches within a normalized geodesic error.
+
+    Parameters
+    ----------
+    errors : array_like
+    threshold : float
+
+    Returns
+    -------
+    float
+    """
     return float(np.mean(np.asarray(errors) <= threshold))
 
 
 def match_ranks(source_features, target_features, truth: PointMap, samples=None, *,
                 metric="euclidean", chunk: int = 512) -> np.ndarray:
-    """For each sample x, the number of target vertices strictly closer in feature space
-    than its true match ``T*(x)`` (0 = the true match is the nearest).
+    """For each sample x, the number of target vertices strictly closer in feature space than
+    its true match ``T*(x)`` (0 = the true match is the nearest).
 
-    ``metric`` is a :func:`scipy.spatial.distance.cdist` metric name or a callable
-    ``(F_x (c, q), F_Y (n, q)) → (c, n)`` distances (e.g. the [Study] feature distances)."""
+    Parameters
+    ----------
+    source_features, target_features : (n_X, q) and (n_Y, q) array_like
+    truth : PointMap
+        The ground truth X → Y.
+    samples : array_like of int, optional
+        Source vertices evaluated (default all).
+    metric : str or callable
+        A :func:`scipy.spatial.distance.cdist` metric name or a callable
+        ``(F_x (c, q), F_Y (n, q)) → (c, n)`` distances (e.g. the [Study] feature distances).
+    chunk : int
+        Samples per distance block.
+
+    Returns
+    -------
+    (len(samples),) ndarray of int
+
+    Raises
+    ------
+    InputError
+        If the features do not have one row per vertex.
+    """
     fx = np.asarray(source_features, dtype=np.float64)
     fy = np.asarray(target_features, dtype=np.float64)
     fx, fy = (fx[:, None] if fx.ndim == 1 else fx), (fy[:, None] if fy.ndim == 1 else fy)
@@ -102,23 +166,73 @@ def match_ranks(source_features, target_features, truth: PointMap, samples=None,
     return ranks
 
 
-def cmc(ranks, n_target: int, fraction: float = 0.01) -> float:
-    """Cumulative match characteristic at ``fraction``: share of points whose true match is
-    among the best ``max(1, round(fraction·n_target))`` candidates."""
+@deprecated_signature(keyword_only=("fraction",))
+def cmc(ranks, n_target: int, *, fraction: float = 0.01) -> float:
+    """Cumulative match characteristic: the share of points whose true match is among the best
+    ``max(1, round(fraction·n_target))`` candidates.
+
+    Parameters
+    ----------
+    ranks : array_like of int
+        From :func:`match_ranks`.
+    n_target : int
+    fraction : float
+        In (0, 1].
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        If ``fraction`` is outside (0, 1].
+    """
     if not 0 < fraction <= 1:
         raise InputError(f"fraction must be in (0, 1], got {fraction}")
     return float(np.mean(np.asarray(ranks) < max(1, round(fraction * n_target))))
 
 
 def cmc_curve(ranks, n_target: int, fractions=None) -> tuple[np.ndarray, np.ndarray]:
-    """(fractions, CMC at each fraction), default 0.1 % … 10 %."""
+    """The CMC at each of several fractions.
+
+    Parameters
+    ----------
+    ranks : array_like of int
+    n_target : int
+    fractions : array_like, optional
+        Default 0.1 % … 10 % (30 log-spaced values).
+
+    Returns
+    -------
+    fractions, cmc : ndarray
+    """
     fr = np.geomspace(1e-3, 0.1, 30) if fractions is None else np.asarray(fractions, float)
-    return fr, np.array([cmc(ranks, n_target, f) for f in fr])
+    return fr, np.array([cmc(ranks, n_target, fraction=f) for f in fr])
 
 
 def eigenfunction_errors(source_basis, target_basis, truth: PointMap, k: int | None = None):
-    """Seed 001 eq. 29: ``e_i = mean_x ||φ_i(x)| − |φ̃_i(T*(x))||`` for the first k
-    eigenfunctions (sign-free; eigenfunctions are B-normalized on each shape)."""
+    """The eigenfunction transfer errors of [Study] eq. 29,
+    ``e_i = mean_x ||φ_i(x)| − |φ̃_i(T*(x))||`` (sign-free; eigenfunctions B-normalized on
+    each shape).
+
+    Parameters
+    ----------
+    source_basis, target_basis : Basis
+    truth : PointMap
+        The ground truth source → target.
+    k : int, optional
+        Eigenfunctions compared (default: the smaller basis).
+
+    Returns
+    -------
+    (k,) ndarray
+
+    Raises
+    ------
+    InputError
+        If ``k`` exceeds a basis.
+    """
     k = min(source_basis.k, target_basis.k) if k is None else k
     if k > min(source_basis.k, target_basis.k):
         raise InputError(f"k = {k} exceeds the bases ({source_basis.k}, {target_basis.k})")
@@ -128,21 +242,58 @@ def eigenfunction_errors(source_basis, target_basis, truth: PointMap, k: int | N
 
 
 def coverage(T: PointMap) -> float:
-    """Share of target vertices hit by the map (1 for a surjection)."""
+    """Share of target vertices hit by the map (1 for a surjection).
+
+    Parameters
+    ----------
+    T : PointMap
+
+    Returns
+    -------
+    float
+    """
     return len(np.unique(T.indices)) / T.n_target
 
 
 def bijectivity(T: PointMap, reverse: PointMap) -> float:
-    """Share of source vertices x with ``reverse(T(x)) = x``."""
+    """Share of source vertices x with ``reverse(T(x)) = x``.
+
+    Parameters
+    ----------
+    T : PointMap
+        X → Y.
+    reverse : PointMap
+        Y → X.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        If ``reverse`` does not go Y → X.
+    """
     if reverse.n_source != T.n_target or reverse.n_target != T.n_source:
         raise InputError(f"{reverse} is not a reverse of {T}")
     return float(np.mean(reverse.indices[T.indices] == np.arange(T.n_source)))
 
 
 def edge_stretch(source_mesh, target_mesh, T: PointMap) -> float:
-    """Smoothness: median over source edges (i, j) of ``|T(i)T(j)| / |ij|`` (Euclidean in
-    the target, scaled by √(area_X / area_Y)); 1 for an isometry, large for a map that
-    tears neighbourhoods apart."""
+    """Smoothness of a map: the median over source edges (i, j) of ``|T(i)T(j)| / |ij|``
+    (Euclidean in the target, scaled by √(area_X / area_Y)); 1 for an isometry, large for a
+    map that tears neighbourhoods apart.
+
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+    T : PointMap
+        source → target.
+
+    Returns
+    -------
+    float
+    """
     e = source_mesh.edges
     dx = np.linalg.norm(source_mesh.vertices[e[:, 0]] - source_mesh.vertices[e[:, 1]], axis=1)
     y = target_mesh.vertices[T.indices]
