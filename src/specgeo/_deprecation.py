@@ -57,6 +57,8 @@ def deprecated_signature(*, renamed: dict[str, str] | None = None,
 
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
+            if len(args) <= n_positional and (not renamed or renamed.keys().isdisjoint(kwargs)):
+                return func(*args, **kwargs)        # the new spelling: no extra work
             if len(args) > n_positional and keyword_only:
                 extra = args[n_positional:]
                 if len(extra) > len(keyword_only):

@@ -69,8 +69,9 @@ class Symmetry:
     score: float
 
 
-def simple_eigenvalues(basis: Basis, dims: int, min_gap: float = 0.02) -> np.ndarray:
-    """Indices of up to ``dims`` non-zero eigenvalues whose relative gap to both neighbours
+@deprecated_signature(renamed={"dims": "count"})
+def simple_eigenvalues(basis: Basis, count: int, min_gap: float = 0.02) -> np.ndarray:
+    """Indices of up to ``count`` non-zero eigenvalues whose relative gap to both neighbours
     is at least ``min_gap`` (their eigenfunctions are even or odd under a symmetry)."""
     lam = basis.eigenvalues
     nz = zero_modes(basis)
@@ -80,7 +81,7 @@ def simple_eigenvalues(basis: Basis, dims: int, min_gap: float = 0.02) -> np.nda
     ok[:-1] &= gap >= min_gap
     ok[1:] &= gap >= min_gap
     ok[-1] = False                                     # its upper neighbour is unknown
-    return np.flatnonzero(ok)[:dims]
+    return np.flatnonzero(ok)[:count]
 
 
 def _gps(basis: Basis, idx: np.ndarray) -> np.ndarray:
