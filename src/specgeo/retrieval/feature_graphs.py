@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .._deprecation import deprecated_signature
 from ..errors import InputError
 
 N_EIG = 6
@@ -47,8 +48,9 @@ def hks_extrema(adjacency, values, rings: int = 2, max_features: int = 50) -> np
     return peaks[np.argsort(-v[peaks], kind="stable")][: int(max_features)]
 
 
-def feature_graph_spectra(theta, heat, n_eig: int = N_EIG) -> np.ndarray:
-    """``S`` (V, n_eig): the ``n_eig`` largest eigenvalues (descending) of each
+@deprecated_signature(renamed={"n_eig": "k"})
+def feature_graph_spectra(theta, heat, k: int = N_EIG) -> np.ndarray:
+    """``S`` (V, k): the ``k`` largest eigenvalues (descending) of each
     ``G_i = diag(θ_i) H diag(θ_i)``, from the (|F|, V) soft assignment ``theta`` of the
     features and their (|F|, |F|) heat kernel ``heat``."""
     th = np.asarray(theta, dtype=np.float64)
@@ -61,8 +63,8 @@ def feature_graph_spectra(theta, heat, n_eig: int = N_EIG) -> np.ndarray:
         raise InputError("the heat kernel matrix must be symmetric")
     G = th.T[:, :, None] * H[None] * th.T[:, None, :]          # (V, f, f)
     ev = np.linalg.eigvalsh(0.5 * (G + G.transpose(0, 2, 1)))[:, ::-1]
-    out = np.zeros((th.shape[1], int(n_eig)))
-    m = min(int(n_eig), len(th))
+    out = np.zeros((th.shape[1], int(k)))
+    m = min(int(k), len(th))
     out[:, :m] = ev[:, :m]
     return out
 
@@ -71,7 +73,7 @@ def distance(S1, S2) -> float:
     """``Σ_i ‖S_i(M₁) − S_i(M₂)‖₂`` over the words (rows)."""
     a, b = np.asarray(S1, dtype=np.float64), np.asarray(S2, dtype=np.float64)
     if a.shape != b.shape or a.ndim != 2:
-        raise InputError(f"descriptors must be equal (V, n_eig) arrays, got {a.shape}, {b.shape}")
+        raise InputError(f"descriptors must be equal (V, k) arrays, got {a.shape}, {b.shape}")
     return float(np.linalg.norm(a - b, axis=1).sum())
 
 
