@@ -79,7 +79,7 @@ def test_binary_codes_estimate_angles():
     the standard deviation is ≤ √(1/4/4096) = 0.008, tolerance 4σ = 0.032."""
     rng = np.random.default_rng(4)
     X = rng.normal(size=(12, 16))
-    codes = BinaryCodes(4096, random_state=1).fit(X)
+    codes = BinaryCodes(4096, seed=1).fit(X)
     C = codes.encode(X)
     Y = X - codes.mean_
     cos = (Y @ Y.T) / np.outer(np.linalg.norm(Y, axis=1), np.linalg.norm(Y, axis=1))
@@ -112,7 +112,7 @@ def test_si_hks_words_survive_scaling_but_hks_words_do_not():
     times = np.geomspace(0.01, 1.0, 12)
     freq = {}
     for name, desc, log in (("si", lambda b: si_hks(b), False),
-                            ("hks", lambda b: hks(b, times=times), True)):
+                            ("hks", lambda b: hks(b, t=times), True)):
         v = Vocabulary(12, log=log).fit(desc(bases[0]))
         f = [v.bag_of_words(desc(b), b.mass.sum(axis=1).A1) for b in bases]
         freq[name] = np.abs(f[0] / f[0].sum() - f[1] / f[1].sum()).sum()

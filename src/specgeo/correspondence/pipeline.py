@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
+from ..errors import IndexRangeError, InputError
 from ..spectrum.basis import Basis
 from .fmap import FunctionalMapEnergy
 from .maps import FunctionalMap, PointMap, nearest_rows
@@ -42,10 +44,23 @@ REFINEMENTS = ("bijective", "plain", "best")
 class Match:
     """The result of :func:`match`.
 
-    ``pointmap`` maps source vertices to target vertices; ``fmap`` (functional-map methods
-    only) is the functional map target → source it is the dual of; ``source_features`` /
-    ``target_features`` and ``metric`` are the features whose nearest neighbours gave the
-    map (for the CMC of :func:`~specgeo.correspondence.evaluation.match_ranks`)."""
+    Attributes
+    ----------
+    pointmap : PointMap
+        The map **source → target**.
+    fmap : FunctionalMap or None
+        Functional-map methods only: the map target → source that ``pointmap`` is the dual
+        of.
+    source_features, target_features : ndarray
+        The features whose nearest neighbours gave the map (for the CMC of
+        :func:`~specgeo.correspondence.evaluation.match_ranks`) ...
+    metric : str or callable
+        ... and their distance: a ``cdist`` name or ``metric(A, B, n_neighbors=None)``.
+    seconds : float
+        Wall time.
+    info : dict
+        Method details (sizes, refinement energies).
+    """
 
     pointmap: PointMap
     fmap: FunctionalMap | None
@@ -61,18 +76,18 @@ def _landmarks(landmarks, source: Basis, target: Basis) -> np.ndarray | None:
         return None
     lm = np.asarray(landmarks)
     if lm.ndim != 2 or lm.shape[1] != 2 or lm.dtype.kind not in "iu":
-        raise ValueError("landmarks must be a (p, 2) integer array of (source, target) vertices")
+        raise InputError("landmarks must be a (p, 2) integer array of (source, target) vertices")
     for col, n, name in ((0, source.n, "source"), (1, target.n, "target")):
         if lm[:, col].min() < 0 or lm[:, col].max() >= n:
-            raise ValueError(f"a {name} landmark is out of range [0, {n})")
+            raise IndexRangeError(f"a {name} landmark is out of range [0, {n})")
     return lm.astype(np.int64)
 
 
 def _nearest(source_features, target_features, metric) -> PointMap:
     """Nearest target row for each source row; ``metric`` is a name or a callable
-    ``(A, B, k=None) → distances | (indices, distances)`` like the [Study] distances."""
+    ``(A, B, n_neighbors=None) → distances | (indices, distances)`` like the [Study] distances."""
     if callable(metric):
-        idx, _ = metric(source_features, target_features, k=1)
+        idx, _ = metric(source_features, target_features, n_neighbors=1)
         return PointMap(idx[:, 0], len(target_features))
     return PointMap(nearest_rows(source_features, target_features), len(target_features))
 
@@ -80,7 +95,7 @@ def _nearest(source_features, target_features, metric) -> PointMap:
 def descriptor_features(source: Basis, target: Basis, kind: str, k: int, n: int):
     """Comparable ``(source features, target features, metric)`` for ``kind`` ``"hks"`` or
     ``"wks"`` on the first k eigenpairs: both shapes on the source's time / energy grid of
-    n values, with the [Study] feature distance as ``metric(A, B, k=None)``."""
+    n values, with the [Study] feature distance as ``metric(A, B, n_neighbors=None)``."""
     from .. import descriptors as D
 
     s, t = unit_area(source).truncate(k), unit_area(target).truncate(k)
@@ -88,11 +103,11 @@ def descriptor_features(source: Basis, target: Basis, kind: str, k: int, n: int)
         times = D.hks_times(s.eigenvalues, n)
         fs, ft = D.hks(s, times), D.hks(t, times)
         tr_s, tr_t = D.heat_trace(s, times), D.heat_trace(t, times)
-        metric = lambda a, b, k=None: D.hks_distance(a, b, times, tr_s, tr_t, k=k)  # noqa: E731
+        metric = lambda a, b, **kw: D.hks_distance(a, b, times, tr_s, tr_t, **kw)  # noqa: E731
     else:
         energies, sigma = D.wks_energies(s.eigenvalues, n)
         fs, ft = D.wks(s, energies, sigma=sigma), D.wks(t, energies, sigma=sigma)
-        metric = lambda a, b, k=None: D.wks_distance(a, b, energies, k=k)  # noqa: E731
+        metric = lambda a, b, **kw: D.wks_distance(a, b, energies, **kw)  # noqa: E731
     return fs, ft, metric
 
 
@@ -107,10 +122,11 @@ def _samples(basis: Basis, mesh, count: int, seed: int) -> np.ndarray:
 
 def _check_mesh(mesh, basis: Basis, name: str):
     if mesh is not None and mesh.n_vertices != basis.n:
-        raise ValueError(f"the {name} mesh has {mesh.n_vertices} vertices, its basis {basis.n}")
+        raise InputError(f"the {name} mesh has {mesh.n_vertices} vertices, its basis {basis.n}")
 
 
-def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None = None, *,
+@deprecated_signature(keyword_only=("method", "k"))
+def match(source: Basis, target: Basis, *, method: str = "zoomout", k: int | None = None,
           k_init: int = 20, landmarks=None, n_descriptors: int = 100, descriptor: str = "wks",
           commutativity_weight: float = 1.0, zoomout_step: int = 1,
           hkc_time: float | None = None, source_mesh=None, target_mesh=None,
@@ -177,13 +193,13 @@ def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None =
     from .. import descriptors as D
 
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     if refine not in REFINEMENTS:
-        raise ValueError(f"refine must be one of {REFINEMENTS}, got {refine!r}")
+        raise InputError(f"refine must be one of {REFINEMENTS}, got {refine!r}")
     kmax = min(source.k, target.k)
     k = min(kmax, 100) if k is None else k
     if not 3 <= k <= kmax:
-        raise ValueError(f"k = {k} must be in [3, {kmax}] (the bases hold {source.k} and "
+        raise InputError(f"k = {k} must be in [3, {kmax}] (the bases hold {source.k} and "
                          f"{target.k} eigenpairs)")
     _check_mesh(source_mesh, source, "source")
     _check_mesh(target_mesh, target, "target")
@@ -200,7 +216,7 @@ def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None =
 
     if method == "hkc":
         if lm is None or len(lm) < 3:
-            raise ValueError("method 'hkc' needs at least 3 landmark pairs")
+            raise InputError("method 'hkc' needs at least 3 landmark pairs")
         s, t = source.truncate(k), target.truncate(k)
         times = D.hks_times(s.eigenvalues, 2)          # default: their geometric mean
         tau = float(np.sqrt(times.prod())) if hkc_time is None else hkc_time
@@ -220,13 +236,13 @@ def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None =
         dt = D.hks(target.truncate(k), times, scaled=True)
         ds = D.hks(source.truncate(k), times, scaled=True)
     else:
-        raise ValueError(f"descriptor must be 'wks' or 'hks', got {descriptor!r}")
+        raise InputError(f"descriptor must be 'wks' or 'hks', got {descriptor!r}")
     if lm is not None:
         times = D.hks_times(source.truncate(k).eigenvalues, 10)
         dt = np.hstack([dt] + [D.heat_kernel_map(target, int(b), times) for b in lm[:, 1]])
         ds = np.hstack([ds] + [D.heat_kernel_map(source, int(a), times) for a in lm[:, 0]])
     oriented = source_mesh is not None and target_mesh is not None and orientation_weight > 0
-    energy = FunctionalMapEnergy(target, source, dt, ds, k_source=k0,
+    energy = FunctionalMapEnergy(target, source, dt, ds, k=k0,
                                  commutativity_weight=commutativity_weight,
                                  orientation_weight=orientation_weight if oriented else 0.0,
                                  source_mesh=target_mesh, target_mesh=source_mesh)
@@ -239,7 +255,7 @@ def match(source: Basis, target: Basis, method: str = "zoomout", k: int | None =
         C, T = icp(C, target, source, samples=samples)
     elif method == "zoomout":
         modes = ("plain", "bijective") if refine == "best" else (refine,)
-        runs = [zoomout(C, target, source, k_final=k, step=zoomout_step, samples=samples,
+        runs = [zoomout(C, target, source, k=k, step=zoomout_step, samples=samples,
                         bijective=mode == "bijective") for mode in modes]
         # the fitted objective at k_init of the map each refinement ends with
         scores = [energy.value(T.to_functional(source, target).C[:k0, :k0]) for _, T in runs]

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..spectrum.basis import Basis
 
 
@@ -25,13 +26,28 @@ def basis_area(basis: Basis) -> float:
     """The surface area ``1ᵀ B 1`` of the basis's mass matrix."""
     area = float(basis.mass.sum())
     if not np.isfinite(area) or area <= 0:
-        raise ValueError(f"the basis has a non-positive or non-finite total mass {area}")
+        raise InputError(f"the basis has a non-positive or non-finite total mass {area}")
     return area
 
 
 def unit_area(basis: Basis) -> Basis:
-    """The basis of the same surface scaled to unit area (module docstring); the original
-    area is kept in ``info["area"]``."""
+    """The basis of the same surface scaled to unit area (module docstring): ``λ·A``,
+    ``√A·Φ``, ``B/A``.
+
+    Parameters
+    ----------
+    basis : Basis
+
+    Returns
+    -------
+    Basis
+        The original area is kept in ``info["area"]``.
+
+    Raises
+    ------
+    InputError
+        If the total mass is not positive and finite.
+    """
     area = basis_area(basis)
     return Basis(basis.eigenvalues * area, basis.eigenvectors * np.sqrt(area),
                  basis.mass / area, {**basis.info, "area": area})

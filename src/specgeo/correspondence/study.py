@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..distances.exact import exact_geodesic
 from ..distances.heat_geodesic import HeatGeodesicSolver
 from ..io_safety import atomic_path, atomic_write
@@ -138,7 +139,7 @@ def pair_scores(source, target, truth: PointMap, kind: str, n_eig: int, samples,
     """``(hit rate at 0.25, CMC at 1 %, predicted targets, ranks)`` of the [Study] matching
     by ``kind`` with ``n_eig`` eigenfunctions, at the source vertices ``samples``.
 
-    The predicted targets are those of ``pipeline.match(source, target, kind, k=n_eig)`` at
+    The predicted targets are those of ``pipeline.match(source, target, method=kind, k=n_eig)`` at
     the samples and the ranks those of ``evaluation.match_ranks``: both come from one row of
     feature distances per sample (``rows`` a :class:`_GeodesicRows` of the target)."""
     fs, ft, metric = descriptor_features(source, target, kind, n_eig, n_descriptors)
@@ -193,7 +194,7 @@ def _plot(path: Path, x, curves: dict, per_pair: dict, ylabel: str, xlabel: str,
         fig.savefig(tmp)
 
 
-def _check_request(descriptors, samples, n_eig):
+def _check_request(descriptors, samples, k):
     """The validated descriptors and the explicit Ñ sequence (None for a single maximum)."""
     descriptors = tuple(descriptors)
     if not descriptors or any(d not in DESCRIPTORS for d in descriptors):
@@ -202,20 +203,20 @@ def _check_request(descriptors, samples, n_eig):
     if samples is not None and (int(samples) != samples or samples < 1):
         raise ValueError(f"samples must be a positive integer or None, got {samples}")
     request = None
-    if n_eig is not None and np.ndim(n_eig) == 0:
-        eigen_counts(n_eig)                                         # validates n_eig
-    elif n_eig is not None:
-        request = np.asarray(n_eig)
+    if k is not None and np.ndim(k) == 0:
+        eigen_counts(k)                                             # validates k
+    elif k is not None:
+        request = np.asarray(k)
         if request.dtype.kind not in "iu" or request.ndim != 1 or len(request) == 0 or \
                 request.min() < 3 or not (np.diff(request) > 0).all():
-            raise ValueError("n_eig must be an integer ≥ 3 or an increasing sequence of them")
+            raise ValueError("k must be an integer ≥ 3 or an increasing sequence of them")
     return descriptors, request
 
 
-def _eigen_grid(n_eig, request, cap: int) -> np.ndarray:
+def _eigen_grid(k, request, cap: int) -> np.ndarray:
     """The Ñ grid, capped at what the bases hold."""
     if request is None:
-        return eigen_counts(min(1000 if n_eig is None else int(n_eig), cap))
+        return eigen_counts(min(1000 if k is None else int(k), cap))
     grid = request[request <= cap]
     if len(grid) == 0:
         raise ValueError(f"every requested Ñ exceeds what the bases hold ({cap})")
@@ -299,8 +300,10 @@ def _write_report(out: Path, grid, descriptors, summary, summary_rows, pairs_of,
     return files
 
 
-def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, samples=500,
-              progress=None, *, geodesic: str = "heat", seed: int = 0,
+@deprecated_signature(renamed={"n_eig": "k"},
+                      keyword_only=("gt", "descriptors", "k", "samples", "progress"))
+def run_study(folder, out, *, gt="identity", descriptors=DESCRIPTORS, k=None, samples=500,
+              progress=None, geodesic: str = "heat", seed: int = 0,
               n_descriptors: int = 100, cache=None) -> dict:
     """Run the [Study] study on the meshes of ``folder`` and write its tables and plots to
     ``out`` (module docstring).
@@ -310,7 +313,7 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
     gt : ``"identity"`` (equal vertex counts, vertex i ↔ vertex i) or a folder of map files
         ``<source>__<target>.txt``.
     descriptors : a subset of ``("hks", "wks")``.
-    n_eig : the largest Ñ (default 1000) or an explicit increasing sequence of Ñ ≥ 3; capped
+    k : the largest Ñ (default 1000) or an explicit increasing sequence of Ñ ≥ 3; capped
         at what the bases can hold (n − 2 eigenpairs of the smallest mesh).
     samples : evaluated source vertices per shape (None: all).
     progress : ``callable(done, total, message)`` called after each pair.
@@ -322,10 +325,10 @@ def run_study(folder, out, gt="identity", descriptors=DESCRIPTORS, n_eig=None, s
     ``seconds`` per stage and ``files`` (paths written).
     """
     t_start = time.perf_counter()
-    descriptors, request = _check_request(descriptors, samples, n_eig)
+    descriptors, request = _check_request(descriptors, samples, k)
     names, meshes = load_collection(folder)
     truths = _truths(gt, names, meshes)
-    grid = _eigen_grid(n_eig, request, min(m.n_vertices for m in meshes) - 2)
+    grid = _eigen_grid(k, request, min(m.n_vertices for m in meshes) - 2)
     k = int(grid[-1])
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

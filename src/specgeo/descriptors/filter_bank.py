@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
+from ..errors import SpectrumError
 from ..kernels.truncated import diagonal, zero_modes
 from ..spectrum.basis import Basis
 
@@ -24,15 +26,32 @@ def first_mode(basis: Basis, exclude_constant: bool) -> int:
     one per connected component of a Neumann problem) when they are excluded, else 0."""
     start = zero_modes(check_basis(basis)) if exclude_constant else 0
     if start >= basis.k:
-        raise ValueError(f"the basis holds only zero modes ({basis.k}); compute more eigenpairs")
+        raise SpectrumError(f"the basis holds only zero modes ({basis.k}); compute more eigenpairs")
     return start
 
 
-def spectral_descriptor(basis: Basis, g, exclude_constant: bool = True) -> np.ndarray:
-    """``desc_g(x) = Σ_{i ≥ start} g(λ_i) φ_i(x)²``: (n,) for a single filter, (n, q) for a
-    bank of q filters (any :class:`~specgeo.filters.SpectralFilter` or callable ``g(λ)``).
+@deprecated_signature(keyword_only=("exclude_constant",))
+def spectral_descriptor(basis: Basis, g, *, exclude_constant: bool = True) -> np.ndarray:
+    """The diagonal of a spectral filter, ``desc_g(x) = Σ_{i ≥ start} g(λ_i) φ_i(x)²``.
 
-    ``exclude_constant`` skips the zero modes (``start = zero_modes(basis)``)."""
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs.
+    g : SpectralFilter or callable
+        One filter ``g(λ)`` or a bank of q filters (:class:`~specgeo.filters.SpectralFilter`).
+    exclude_constant : bool
+        Skip the zero modes (``start = zero_modes(basis)``), else start at 0.
+
+    Returns
+    -------
+    (n,) or (n, q) ndarray
+
+    Raises
+    ------
+    SpectrumError
+        If ``exclude_constant`` leaves no eigenpair.
+    """
     return diagonal(basis, g, start=first_mode(basis, exclude_constant))
 
 

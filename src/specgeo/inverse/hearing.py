@@ -33,6 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError, SpectrumError
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -44,8 +46,19 @@ BOUNDARIES = ("dirichlet", "neumann", "closed")
 class HeardInvariants:
     """Geometric invariants estimated from a spectrum.
 
-    ``euler`` is ``round(6·constant)``: the Euler characteristic for a smooth boundary
-    (1 − number of holes for a planar domain, 2 − 2g for a closed surface).
+    Attributes
+    ----------
+    area, perimeter : float
+        The area and the boundary length.
+    constant : float
+        The constant term of the heat-trace expansion.
+    euler : int
+        ``round(6·constant)``: the Euler characteristic for a smooth boundary (1 − number of
+        holes for a planar domain, 2 − 2g for a closed surface).
+    k : int
+        Eigenvalues used.
+    window : (float, float)
+        The fitted range (of t for the heat trace, of λ for Weyl's law).
     """
 
     area: float
@@ -58,34 +71,67 @@ class HeardInvariants:
 
 def _check(eigenvalues, boundary: str, minimum: int) -> np.ndarray:
     if boundary not in BOUNDARIES:
-        raise ValueError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
+        raise InputError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
     lam = np.sort(np.asarray(eigenvalues, dtype=np.float64).ravel())
     if not np.isfinite(lam).all():
-        raise ValueError("eigenvalues must be finite")
+        raise InputError("eigenvalues must be finite")
     if len(lam) < minimum:
-        raise ValueError(f"need at least {minimum} eigenvalues, got {len(lam)}")
+        raise SpectrumError(f"need at least {minimum} eigenvalues, got {len(lam)}")
     if lam[0] < -1e-8 * lam[-1]:
-        raise ValueError(f"eigenvalues must be ≥ 0 (the −Δ convention), got {lam[0]}")
+        raise SpectrumError(f"eigenvalues must be ≥ 0 (the −Δ convention), got {lam[0]}")
     if boundary == "dirichlet" and lam[0] <= 0:
-        raise ValueError("a Dirichlet spectrum has no zero eigenvalue")
+        raise SpectrumError("a Dirichlet spectrum has no zero eigenvalue")
     return np.maximum(lam, 0.0)
 
 
 def heat_trace(eigenvalues, t) -> np.ndarray:
-    """``Z(t) = Σ_i exp(−λ_i t)`` for scalar or array ``t > 0``."""
+    """The heat trace ``Z(t) = Σ_i exp(−λ_i t)``.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+    t : float or array_like
+        Positive, finite times.
+
+    Returns
+    -------
+    ndarray
+        The shape of ``t``.
+
+    Raises
+    ------
+    InputError
+        If a time is not positive and finite.
+    """
     lam = np.asarray(eigenvalues, dtype=np.float64).ravel()
     t = np.asarray(t, dtype=np.float64)
     if (t <= 0).any() or not np.isfinite(t).all():
-        raise ValueError("t must be positive and finite")
+        raise InputError("t must be positive and finite")
     return np.exp(-np.multiply.outer(t, lam)).sum(axis=-1)
 
 
 def corner_constant(angles) -> float:
-    """Heat-trace constant of a polygon with interior angles θ (radians, in (0, 2π)):
-    ``Σ (π² − θ²)/(24πθ)`` (van den Berg & Srisatkunarajah 1988); π/2 corners give 1/16."""
+    """Heat-trace constant of a polygon with interior angles θ: ``Σ (π² − θ²)/(24πθ)`` (van den
+    Berg & Srisatkunarajah, "Heat flow and Brownian motion for a region in R² with a polygonal
+    boundary", Probab. Theory Relat. Fields 1988); π/2 corners give 1/16.
+
+    Parameters
+    ----------
+    angles : array_like
+        Interior angles in radians, in (0, 2π).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        On an angle outside (0, 2π).
+    """
     th = np.asarray(angles, dtype=np.float64)
     if not ((th > 0) & (th < 2 * np.pi)).all():
-        raise ValueError("corner angles must lie in (0, 2π)")
+        raise InputError("corner angles must lie in (0, 2π)")
     return float(((np.pi**2 - th**2) / (24 * np.pi * th)).sum())
 
 
@@ -96,7 +142,8 @@ def _result(coef, boundary, k, window) -> HeardInvariants:
                            k, window)
 
 
-def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", window=(10.0, 50.0),
+@deprecated_signature(keyword_only=("window", "n_times"))
+def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", *, window=(10.0, 50.0),
                           n_times: int = 40) -> HeardInvariants:
     """Area, boundary length, heat-trace constant and χ from the first k eigenvalues.
 
@@ -117,7 +164,7 @@ def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", window=(10.0
     lam = _check(eigenvalues, boundary, 10)
     c1, c2 = (float(w) for w in window)
     if not 0 < c1 < c2:
-        raise ValueError(f"window must satisfy 0 < c1 < c2, got {window}")
+        raise InputError(f"window must satisfy 0 < c1 < c2, got {window}")
     t = np.geomspace(c1, c2, int(n_times)) / lam[-1]
     z = heat_trace(lam, t)
     sign = -1.0 if boundary == "dirichlet" else 1.0
@@ -130,7 +177,8 @@ def heat_trace_invariants(eigenvalues, boundary: str = "dirichlet", window=(10.0
     return _result(coef, boundary, len(lam), (t[0], t[-1]))
 
 
-def hear(mesh: Mesh, k: int = 200, boundary: str | None = None,
+@deprecated_signature(keyword_only=("boundary", "mass"))
+def hear(mesh: Mesh, k: int = 200, *, boundary: str | None = None,
          mass: str = "average") -> HeardInvariants:
     """Area, perimeter and χ of a triangle mesh from its first ``k`` eigenvalues.
 
@@ -153,15 +201,35 @@ def hear(mesh: Mesh, k: int = 200, boundary: str | None = None,
     if boundary is None:
         boundary = "dirichlet"
     if boundary not in ("dirichlet", "neumann"):
-        raise ValueError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
+        raise InputError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
     op = cotan_laplacian(mesh, mass=mass, boundary="neumann" if closed else boundary)
     lam = eigenbasis(op, min(int(k), len(op.free))).eigenvalues
     return heat_trace_invariants(lam, "closed" if closed else boundary)
 
 
 def weyl_invariants(eigenvalues, boundary: str = "dirichlet") -> HeardInvariants:
-    """Area, boundary length and constant from the two-term Weyl law fitted to the
-    counting function ``N(λ_i) = i − 1/2`` (midpoints of its steps), all k eigenvalues."""
+    """Area, boundary length and constant from the two-term Weyl law fitted to the counting
+    function ``N(λ_i) = i − 1/2`` (midpoints of its steps), all k eigenvalues.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+        Ascending, at least 10.
+    boundary : ``"dirichlet"`` or ``"neumann"``
+        The boundary condition the eigenvalues belong to (it fixes the sign of the
+        perimeter term).
+
+    Returns
+    -------
+    HeardInvariants
+
+    Raises
+    ------
+    InputError
+        On another boundary or non-finite eigenvalues.
+    SpectrumError
+        On too few, negative or (Dirichlet) zero eigenvalues.
+    """
     lam = _check(eigenvalues, boundary, 10)
     pos = lam > 0
     x = lam[pos]
@@ -175,13 +243,35 @@ def weyl_invariants(eigenvalues, boundary: str = "dirichlet") -> HeardInvariants
     return _result(coef, boundary, len(lam), (float(x[0]), float(x[-1])))
 
 
-def eigenvalues_needed(eigenvalues, estimate, ok, ks=None) -> int | None:
+@deprecated_signature(keyword_only=("ks",))
+def eigenvalues_needed(eigenvalues, estimate, ok, *, ks=None) -> int | None:
     """The smallest k such that ``ok(estimate(eigenvalues[:k']))`` holds for every tested
-    k' ≥ k (``ks``: the tested truncations, default 10, 20, … up to all); None if never."""
+    truncation k' ≥ k.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+    estimate : callable
+        ``estimate(eigenvalues[:k'])``, e.g. ``heat_trace_invariants``.
+    ok : callable
+        ``ok(estimate)`` → bool.
+    ks : sequence of int, optional
+        The tested truncations (default 10, 20, … up to all).
+
+    Returns
+    -------
+    int or None
+        None if no truncation passes.
+
+    Raises
+    ------
+    InputError
+        If a truncation is outside ``[1, len(eigenvalues)]``.
+    """
     lam = np.asarray(eigenvalues, dtype=np.float64).ravel()
     ks = np.arange(10, len(lam) + 1, 10) if ks is None else np.asarray(ks, dtype=int)
     if len(ks) == 0 or ks.min() < 1 or ks.max() > len(lam):
-        raise ValueError(f"ks must lie in [1, {len(lam)}]")
+        raise InputError(f"ks must lie in [1, {len(lam)}]")
     good = np.array([bool(ok(estimate(lam[:k]))) for k in ks])
     bad = np.flatnonzero(~good)
     if len(bad) == 0:

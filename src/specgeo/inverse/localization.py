@@ -45,6 +45,8 @@ import torch
 from scipy.sparse.csgraph import dijkstra
 from threadpoolctl import threadpool_limits
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -55,10 +57,26 @@ from .spectra import SpectralProblem
 
 @dataclass
 class LocalizationResult:
-    """Outcome of :func:`localize`: ``membership`` (n,) in [0, 1] (1 = in the part: m̄,
-    the optimized m dilated by one ring, see the module docstring), ``potential``
-    v = τ(1 − m), the Hamiltonian's ``eigenvalues`` against the ``target``, the
-    per-iteration ``history`` of the refinement and each candidate's misfit in ``starts``."""
+    """Outcome of :func:`localize`.
+
+    Attributes
+    ----------
+    membership : (n,) ndarray
+        In [0, 1], 1 = in the part (m̄, the optimized m dilated by one ring, module
+        docstring).
+    potential : (n,) ndarray
+        v = τ(1 − m), τ the ``strength``.
+    eigenvalues, target : ndarray
+        The Hamiltonian's eigenvalues and the part's spectrum they were fitted to.
+    area : float
+        The part's area used by the area term.
+    history : dict
+        Per-iteration values of the refinement.
+    starts : list
+        Each candidate start's misfit.
+    seconds : float
+        Wall time.
+    """
 
     membership: np.ndarray
     potential: np.ndarray
@@ -100,8 +118,9 @@ def _balls(mesh: Mesh, b: np.ndarray, area: float, n: int) -> list[np.ndarray]:
     return out
 
 
+@deprecated_signature(renamed={"tau": "strength"})
 def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
-             mass: str = "lumped", tau: float | None = None, area_weight: float = 1.0,
+             mass: str = "lumped", strength: float | None = None, area_weight: float = 1.0,
              smooth: float = 1e-3, n_balls: int = 32, modes: int = 20, steps: int = 60,
              lr: float = 0.02, init=None, method: str = "auto") -> LocalizationResult:
     """Find the region of ``full`` whose Dirichlet spectrum matches ``part`` (module
@@ -115,7 +134,8 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
     k : number of eigenvalues matched.
     area : the part's area (default: the part mesh's, or the Weyl estimate from μ).
     mass : ``"lumped"`` (default) or ``"fem"``, for both shapes.
-    tau : potential height (default 100·μ_k).
+    strength : potential height τ (default 100·μ_k), as in
+        :func:`~specgeo.operators.hamiltonian`.
     area_weight, smooth : regularizer weights (module docstring).
     n_balls, modes : the candidate regions: geodesic balls around ``n_balls``
         farthest-point seeds and the two level sets of each of the first ``modes``
@@ -133,16 +153,16 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
     else:
         mu = np.sort(np.asarray(part, dtype=np.float64).ravel())[:k]
         if len(mu) < k or not np.isfinite(mu).all() or (mu <= 0).any():
-            raise ValueError(f"part must be a Mesh or ≥ k = {k} positive eigenvalues")
+            raise InputError(f"part must be a Mesh or ≥ k = {k} positive eigenvalues")
         area = weyl_invariants(mu, "dirichlet").area if area is None else area
     if not (np.isfinite(area) and 0 < area < full.area):
-        raise ValueError(f"the part's area must lie in (0, {full.area:.4g}), got {area}")
-    tau = 100 * float(mu[-1]) if tau is None else float(tau)
+        raise InputError(f"the part's area must lie in (0, {full.area:.4g}), got {area}")
+    tau = 100 * float(mu[-1]) if strength is None else float(strength)
     if not (np.isfinite(tau) and tau > mu[-1]):
-        raise ValueError(f"tau must exceed the largest target eigenvalue {mu[-1]:.4g}")
+        raise InputError(f"strength must exceed the largest target eigenvalue {mu[-1]:.4g}")
     for name, val in (("n_balls", n_balls), ("modes", modes)):
         if not (isinstance(val, (int, np.integer)) and val >= 1):
-            raise ValueError(f"{name} must be a positive integer, got {val!r}")
+            raise InputError(f"{name} must be a positive integer, got {val!r}")
     problem = SpectralProblem(full, mass=mass)
     X = torch.from_numpy(full.vertices.copy())
     op = cotan_laplacian(full, mass="lumped")
@@ -170,7 +190,7 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
     if init is not None:
         start = np.asarray(init, dtype=np.float64)
         if start.shape != (full.n_vertices,) or (start < 0).any() or (start > 1).any():
-            raise ValueError(f"init must be (n,) = ({full.n_vertices},) in [0, 1]")
+            raise InputError(f"init must be (n,) = ({full.n_vertices},) in [0, 1]")
         scores = []
     else:
         with threadpool_limits(1, user_api="blas"):

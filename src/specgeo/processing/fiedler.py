@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import OperatorError
+from .._deprecation import deprecated_signature
+from ..errors import InputError, OperatorError
 from ..filters import commute_time
 from ..kernels.truncated import embedding, zero_modes
 from ..mesh.core import Mesh
@@ -30,7 +31,7 @@ def _basis(mesh, k: int, op: Operator | None, basis: Basis | None) -> Basis:
             raise TypeError(f"expected a Mesh, got {type(mesh).__name__}")
         basis = eigenbasis(op if op is not None else cotan_laplacian(mesh), k)
     elif basis.k < k:
-        raise ValueError(f"the basis has {basis.k} eigenpairs, {k} are needed")
+        raise InputError(f"the basis has {basis.k} eigenpairs, {k} are needed")
     nz = zero_modes(basis)
     if nz != 1:
         raise OperatorError(f"the operator has {nz} zero eigenvalues: the shape has {nz} "
@@ -40,27 +41,71 @@ def _basis(mesh, k: int, op: Operator | None, basis: Basis | None) -> Basis:
 
 def fiedler_vector(mesh: Mesh, *, op: Operator | None = None,
                    basis: Basis | None = None) -> np.ndarray:
-    """φ₂ (n,) of the cotangent Laplacian (or of ``op`` / ``basis``); connected shapes only."""
+    """The Fiedler vector φ₂ (Fiedler, "Algebraic connectivity of graphs", Czech. Math. J.
+    1973) of the cotangent Laplacian (or of ``op`` / ``basis``); connected shapes only.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+
+    Returns
+    -------
+    (n,) ndarray
+
+    Raises
+    ------
+    OperatorError
+        If the shape is not connected (more than one zero mode).
+    """
     return _basis(mesh, 2, op, basis).eigenvectors[:, 1].copy()
 
 
 def fiedler_order(mesh: Mesh, *, op: Operator | None = None,
                   basis: Basis | None = None) -> np.ndarray:
-    """Vertex indices sorted by the Fiedler vector (a streaming order)."""
+    """Vertex indices sorted by the Fiedler vector (a streaming order; Isenburg & Lindstrom,
+    "Streaming meshes", IEEE Visualization 2005).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+
+    Returns
+    -------
+    (n,) ndarray of int
+    """
     return np.argsort(fiedler_vector(mesh, op=op, basis=basis), kind="stable")
 
 
 def _order(mesh: Mesh, order) -> np.ndarray:
     o = np.asarray(order)
     if o.shape != (mesh.n_vertices,) or not np.array_equal(np.sort(o), np.arange(len(o))):
-        raise ValueError(f"order must be a permutation of the {mesh.n_vertices} vertices")
+        raise InputError(f"order must be a permutation of the {mesh.n_vertices} vertices")
     return o
 
 
 def front_widths(mesh: Mesh, order) -> np.ndarray:
-    """Front width after each vertex of ``order`` is streamed: the number of streamed
-    vertices that still have an unstreamed neighbour.  Its maximum is the vertex separation
-    of the order; a good streaming order keeps it small."""
+    """Front width after each vertex of ``order`` is streamed: the number of streamed vertices
+    that still have an unstreamed neighbour.  Its maximum is the vertex separation of the
+    order; a good streaming order keeps it small.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    order : (n,) array_like of int
+        A permutation of the vertices.
+
+    Returns
+    -------
+    (n,) ndarray of int
+    """
     o = _order(mesh, order)
     pos = np.empty(len(o), np.int64)
     pos[o] = np.arange(len(o))
@@ -75,8 +120,19 @@ def front_widths(mesh: Mesh, order) -> np.ndarray:
 
 
 def reorder(mesh: Mesh, order) -> Mesh:
-    """The mesh with its vertices in ``order`` and its faces sorted by the arrival of their
-    last vertex (the order a streaming reader can emit them)."""
+    """The mesh with its vertices in ``order`` and its faces sorted by the arrival of their last
+    vertex (the order a streaming reader can emit them).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    order : (n,) array_like of int
+        A permutation of the vertices.
+
+    Returns
+    -------
+    Mesh
+    """
     o = _order(mesh, order)
     pos = np.empty(len(o), np.int64)
     pos[o] = np.arange(len(o))
@@ -84,25 +140,64 @@ def reorder(mesh: Mesh, order) -> Mesh:
     return Mesh(mesh.vertices[o], faces[np.argsort(faces.max(axis=1), kind="stable")])
 
 
-def spectral_bisection(mesh: Mesh, balanced: bool = False, *, op: Operator | None = None,
+@deprecated_signature(keyword_only=("balanced",))
+def spectral_bisection(mesh: Mesh, *, balanced: bool = False, op: Operator | None = None,
                        basis: Basis | None = None) -> np.ndarray:
-    """Boolean labels of a two-way cut: ``φ₂ > 0`` (the nodal domains of the Fiedler vector)
-    or, with ``balanced=True``, ``φ₂`` above its median (two halves of equal vertex count)."""
+    """A two-way cut: ``φ₂ > 0`` (the nodal domains of the Fiedler vector) or, with
+    ``balanced=True``, ``φ₂`` above its median (two halves of equal vertex count).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    balanced : bool
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+
+    Returns
+    -------
+    (n,) ndarray of bool
+    """
     f = fiedler_vector(mesh, op=op, basis=basis)
     return f > (np.median(f) if balanced else 0.0)
 
 
+@deprecated_signature(renamed={"random_state": "seed"})
 def segment(mesh: Mesh, n_segments: int, k: int | None = None, *, op: Operator | None = None,
-            basis: Basis | None = None, random_state: int = 0) -> np.ndarray:
-    """Labels (n,) in ``0..n_segments−1`` by k-means on ``(φ_i/√λ_i)_{i=2..k+1}`` (default
-    k = n_segments), initialized by k-means++ with ``random_state`` and 10 restarts."""
+            basis: Basis | None = None, seed: int = 0) -> np.ndarray:
+    """k-way segmentation by k-means (scikit-learn) on the commute-time embedding
+    ``(φ_i/√λ_i)_{i=2..k+1}``, initialized by k-means++ with ``seed`` and 10 restarts.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    n_segments : int
+    k : int, optional
+        Embedding dimension (default ``n_segments``).
+    op : Operator, optional
+        The operator (default: the cotangent Laplacian of the mesh).
+    basis : Basis, optional
+        Eigenpairs already computed (then ``op`` is not needed).
+    seed : int
+
+    Returns
+    -------
+    (n,) ndarray of int
+        Labels in ``0..n_segments−1``.
+
+    Raises
+    ------
+    InputError
+        On a non-positive count.
+    """
     from sklearn.cluster import KMeans
 
     c = check_k(n_segments, "n_segments")
     k = c if k is None else check_k(k)
     b = _basis(mesh, k + 1, op, basis)
     x = embedding(b.truncate(k + 1), commute_time(), start=1)
-    return KMeans(n_clusters=c, n_init=10, random_state=random_state).fit_predict(x)
+    return KMeans(n_clusters=c, n_init=10, random_state=seed).fit_predict(x)
 
 
 __all__ = ["fiedler_vector", "fiedler_order", "front_widths", "reorder", "spectral_bisection",

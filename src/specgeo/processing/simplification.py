@@ -26,10 +26,13 @@
 from __future__ import annotations
 
 import heapq
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..mesh.core import Mesh
 from ..operators.cotangent import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -45,23 +48,49 @@ def _mesh(mesh) -> Mesh:
 def _target(mesh: Mesh, target_vertices) -> int:
     t = check_k(target_vertices, "target_vertices", low=4)
     if t >= mesh.n_vertices:
-        raise ValueError(f"target_vertices = {t} must be below the {mesh.n_vertices} vertices")
+        raise InputError(f"target_vertices = {t} must be below the {mesh.n_vertices} vertices")
     return t
 
 
-def _compact(vertices, faces, labels) -> tuple[Mesh, np.ndarray]:
+class Decimation(NamedTuple):
+    """A coarse mesh and where each fine vertex went (unpacks as ``coarse, mapping = …``).
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The coarse mesh.
+    mapping : (n_fine,) ndarray of int
+        The coarse vertex each fine vertex was collapsed into.
+    """
+
+    mesh: Mesh
+    mapping: np.ndarray
+
+
+def _compact(vertices, faces, labels) -> Decimation:
     """Drop unreferenced vertices; relabel the fine → coarse map accordingly."""
     used = np.unique(faces)
     new = np.full(len(vertices), -1, np.int64)
     new[used] = np.arange(len(used))
-    return Mesh(vertices[used], new[faces]), new[labels]
+    return Decimation(Mesh(vertices[used], new[faces]), new[labels])
 
 
-def qem_decimate(mesh: Mesh, target_vertices: int) -> tuple[Mesh, np.ndarray]:
-    """Quadric-error decimation to about ``target_vertices`` vertices (fast-simplification).
+def qem_decimate(mesh: Mesh, target_vertices: int) -> Decimation:
+    """Quadric-error decimation (Garland & Heckbert, "Surface simplification using quadric
+    error metrics", SIGGRAPH 1997; the ``fast-simplification`` package, extra
+    ``specgeo[simplify]``) to about ``target_vertices`` vertices.
 
-    Returns the coarse mesh and the (n,) map from each fine vertex to the coarse vertex it was
-    collapsed into."""
+    Parameters
+    ----------
+    mesh : Mesh
+    target_vertices : int
+
+    Returns
+    -------
+    Decimation
+        ``(mesh, mapping)``: the coarse mesh and the coarse vertex each fine vertex was
+        collapsed into.
+    """
     import fast_simplification
 
     _mesh(mesh)
@@ -218,12 +247,23 @@ class _Collapser:
 
 
 def spectral_decimate(mesh: Mesh, target_vertices, k: int = 20):
-    """Decimate to ``target_vertices`` by spectrum-driven edge collapses (module docstring),
-    keeping the first ``k`` non-zero eigenpairs of the cotangent (lumped mass) operator.
+    """Decimate by spectrum-driven edge collapses (module docstring), keeping the first ``k``
+    non-zero eigenpairs of the cotangent (lumped mass) operator.  Pure Python edge
+    collapses: a few thousand collapses a minute.
 
-    Returns the coarse mesh and the (n,) fine → coarse vertex map; for a sequence of targets,
-    one collapse sequence serves them all and a list of (mesh, map) pairs comes back, in the
-    order given.  Pure Python edge collapses: a few thousand collapses a minute."""
+    Parameters
+    ----------
+    mesh : Mesh
+    target_vertices : int or sequence of int
+        One collapse sequence serves every target.
+    k : int
+
+    Returns
+    -------
+    Decimation or list of Decimation
+        ``(mesh, mapping)``: the coarse mesh and the fine → coarse vertex map; a list, in
+        the order given, for a sequence of targets.
+    """
     _mesh(mesh)
     many = not np.isscalar(target_vertices)
     targets = [_target(mesh, t) for t in np.atleast_1d(target_vertices)]
@@ -264,19 +304,38 @@ def spectral_decimate(mesh: Mesh, target_vertices, k: int = 20):
 
 
 # ------------------------------------------------------------------------ measurement
+@deprecated_signature(keyword_only=("mass",))
 def spectrum_change(fine: Mesh, coarse: Mesh, mapping, k: int = 20,
-                    mass: str = "fem") -> dict:
+                    *, mass: str = "fem") -> dict:
     """How the first ``k`` non-zero eigenpairs move from ``fine`` to ``coarse``.
 
-    Returns ``{"fine": λ (k,), "coarse": λ (k,), "relative_error": |λ_c − λ_f|/λ_f (k,),
-    "angles": principal angles (k,) in radians, ascending}`` — the angles between
-    span(φ_2..φ_{k+1}) on the fine mesh and the coarse eigenfunctions prolonged by
-    ``mapping`` (fine → coarse vertex), in the fine lumped-mass inner product."""
+    Parameters
+    ----------
+    fine, coarse : Mesh
+    mapping : (n_fine,) array_like of int
+        The coarse vertex of each fine vertex.
+    k : int
+    mass : str
+        The mass kind of both operators.
+
+    Returns
+    -------
+    dict
+        ``{"fine": λ (k,), "coarse": λ (k,), "relative_error": |λ_c − λ_f|/λ_f (k,),
+        "angles": principal angles (k,) in radians, ascending}`` — the angles between
+        span(φ_2..φ_{k+1}) on the fine mesh and the coarse eigenfunctions prolonged by
+        ``mapping``, in the fine lumped-mass inner product.
+
+    Raises
+    ------
+    InputError
+        If ``mapping`` does not fit the meshes.
+    """
     _mesh(fine), _mesh(coarse)
     k = check_k(k)
     m = np.asarray(mapping)
     if m.shape != (fine.n_vertices,) or m.min() < 0 or m.max() >= coarse.n_vertices:
-        raise ValueError("mapping must give a coarse vertex for every fine vertex")
+        raise InputError("mapping must give a coarse vertex for every fine vertex")
     bf = eigenbasis(cotan_laplacian(fine, mass=mass), k + 1)
     bc = eigenbasis(cotan_laplacian(coarse, mass=mass), k + 1)
     lf, lc = bf.eigenvalues[1:], bc.eigenvalues[1:]

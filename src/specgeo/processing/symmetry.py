@@ -8,7 +8,7 @@ signature ``GPS(x) = (φ_i(x)/√λ_i)_i`` the symmetry becomes the reflection
 ``S = diag(s)``: ``GPS(T(x)) = S·GPS(x)``.  So
 
 1. keep the eigenfunctions whose eigenvalue is simple (relative gap to both neighbours
-   ≥ ``min_gap``); the first ``dims`` of them are searched, the first ``check`` score;
+   ≥ ``min_gap``); the first ``k_search`` of them are searched, the first ``check`` score;
 2. search sign vectors s by beam search, one eigenfunction at a time (keeping the ``beam``
    best non-trivial prefixes; the all-plus prefix, the identity, is always kept but never
    returned).  The candidate map is ``T(x) = argmin_y ‖S·φ(x) − φ(y)‖`` on sample points
@@ -18,7 +18,7 @@ signature ``GPS(x) = (φ_i(x)/√λ_i)_i`` the symmetry becomes the reflection
 3. each of the best ``candidates`` sign maps (nearest neighbours in the signed GPS) is
    refined by spectral ICP on the sample points — Procrustes fit of an orthogonal C with
    ``Φ[T] ≈ Φ C``, then ``T`` = nearest neighbours of ``Φ C`` — and the smallest final
-   residual wins, among the maps that are not the identity (trace C ≤ refine_k − 2); the
+   residual wins, among the maps that are not the identity (trace C ≤ k_refine − 2); the
    map of every vertex comes from the winner's C.
 
 Measured on FAUST (docs/processing.md): scoring by the plain nearest-neighbour distance of
@@ -36,6 +36,8 @@ import numpy as np
 from scipy.linalg import orthogonal_procrustes
 from scipy.spatial import cKDTree
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError, SpectrumError
 from ..filters import gps
 from ..kernels.truncated import embedding, zero_modes
 from ..mesh.core import Mesh
@@ -46,9 +48,20 @@ from ._common import check_k
 
 @dataclass(frozen=True)
 class Symmetry:
-    """A detected intrinsic symmetry: the vertex map ``T`` (n,), the sign of each selected
-    eigenfunction, their indices in the basis, and the score of the sign vector (0 = the
-    reflected GPS embedding falls exactly on itself)."""
+    """A detected intrinsic symmetry.
+
+    Attributes
+    ----------
+    map : (n,) ndarray of int
+        The vertex map T (an involution up to the discretization).
+    signs : ndarray
+        The sign of each selected eigenfunction.
+    indices : ndarray
+        Their indices in the basis.
+    score : float
+        The score of the sign vector (0 = the reflected GPS embedding falls exactly on
+        itself).
+    """
 
     map: np.ndarray
     signs: np.ndarray
@@ -56,8 +69,9 @@ class Symmetry:
     score: float
 
 
-def simple_eigenvalues(basis: Basis, dims: int, min_gap: float = 0.02) -> np.ndarray:
-    """Indices of up to ``dims`` non-zero eigenvalues whose relative gap to both neighbours
+@deprecated_signature(renamed={"dims": "count"})
+def simple_eigenvalues(basis: Basis, count: int, min_gap: float = 0.02) -> np.ndarray:
+    """Indices of up to ``count`` non-zero eigenvalues whose relative gap to both neighbours
     is at least ``min_gap`` (their eigenfunctions are even or odd under a symmetry)."""
     lam = basis.eigenvalues
     nz = zero_modes(basis)
@@ -67,7 +81,7 @@ def simple_eigenvalues(basis: Basis, dims: int, min_gap: float = 0.02) -> np.nda
     ok[:-1] &= gap >= min_gap
     ok[1:] &= gap >= min_gap
     ok[-1] = False                                     # its upper neighbour is unknown
-    return np.flatnonzero(ok)[:dims]
+    return np.flatnonzero(ok)[:count]
 
 
 def _gps(basis: Basis, idx: np.ndarray) -> np.ndarray:
@@ -87,21 +101,21 @@ def _score(e: np.ndarray, w: np.ndarray, pts: np.ndarray, tree: cKDTree, signs: 
     return float(np.abs(corr - target).mean() / 2)
 
 
-def sign_candidates(basis: Basis, dims: int = 12, *, check: int = 30, beam: int = 8,
-                    sample: int = 1000, min_gap: float = 0.02, random_state: int = 0):
+def sign_candidates(basis: Basis, k_search: int = 12, *, check: int = 30, beam: int = 8,
+                    sample: int = 1000, min_gap: float = 0.02, seed: int = 0):
     """Non-trivial sign vectors ranked by score (step 2 of the module docstring).
 
-    The first ``dims`` simple eigenfunctions are searched; the first ``check`` simple ones
-    (≥ dims) score a candidate.  Returns ``(indices, [(score, signs), …])``: the eigenpair
+    The first ``k_search`` simple eigenfunctions are searched; the first ``check`` simple ones
+    (≥ k_search) score a candidate.  Returns ``(indices, [(score, signs), …])``: the eigenpair
     indices searched and up to ``beam`` candidates, best first."""
-    dims = check_k(dims, "dims")
-    simple = simple_eigenvalues(basis, max(dims, check_k(check, "check")), min_gap)
+    k_search = check_k(k_search, "k_search")
+    simple = simple_eigenvalues(basis, max(k_search, check_k(check, "check")), min_gap)
     if len(simple) < 2:
-        raise ValueError(f"only {len(simple)} simple eigenvalues (min_gap={min_gap}); compute "
+        raise SpectrumError(f"only {len(simple)} simple eigenvalues (min_gap={min_gap}); compute "
                          "more eigenpairs or lower min_gap")
-    idx = simple[:dims]
+    idx = simple[:k_search]
     e = basis.eigenvectors[:, simple] * np.sqrt(float(basis.mass.sum()))
-    rng = np.random.default_rng(random_state)
+    rng = np.random.default_rng(seed)
     pts = rng.choice(basis.n, size=min(check_k(sample, "sample"), basis.n), replace=False)
     w = np.asarray(basis.mass.sum(axis=1)).ravel()[pts]
     keep = [np.zeros(0)]                               # the all-plus prefix comes first
@@ -128,26 +142,57 @@ def _icp(phi: np.ndarray, T: np.ndarray, rounds: int, pts: np.ndarray):
     return tree.query(phi @ C)[1], C, float(np.sqrt((d**2).mean() / (phi[pts]**2).sum(1).mean()))
 
 
-def intrinsic_symmetry(mesh_or_basis, dims: int = 8, *, k: int = 60, check: int = 16,
-                       candidates: int = 4, refine: int = 4, refine_k: int = 20, beam: int = 8,
+@deprecated_signature(renamed={"dims": "k_search", "refine_k": "k_refine",
+                               "random_state": "seed"})
+def intrinsic_symmetry(mesh_or_basis, k_search: int = 8, *, k: int = 60, check: int = 16,
+                       candidates: int = 4, refine: int = 4, k_refine: int = 20, beam: int = 8,
                        sample: int = 1000, min_gap: float = 0.05,
-                       random_state: int = 0) -> Symmetry:
-    """The best non-trivial intrinsic symmetry of a shape (module docstring).
+                       seed: int = 0) -> Symmetry:
+    """The best non-trivial intrinsic symmetry of a shape (module docstring; Ovsjanikov, Sun &
+    Guibas, "Global intrinsic symmetries of shapes", SGP 2008).
 
-    ``mesh_or_basis`` is a Mesh (k cotangent eigenpairs are computed) or a Basis.  The best
-    ``candidates`` sign vectors are each refined by ``refine`` rounds of spectral ICP with
-    the first ``refine_k`` non-constant eigenfunctions; the one with the smallest ICP
-    residual wins, among those whose C is not the identity in disguise (at least one
-    eigenfunction flipped: ``trace C ≤ refine_k − 2``).  ``refine=0`` returns the plain sign
-    map of the best candidate."""
+    Parameters
+    ----------
+    mesh_or_basis : Mesh or Basis
+        A Mesh (``k`` cotangent eigenpairs are computed) or a Basis.
+    k_search : int
+        Simple eigenfunctions whose signs are searched.
+    k : int
+        Eigenpairs computed for a Mesh.
+    check : int
+        Simple eigenfunctions that score a candidate.
+    candidates : int
+        Best sign vectors refined.
+    refine : int
+        Rounds of spectral ICP per candidate (0: the plain sign map of the best candidate).
+    k_refine : int
+        Non-constant eigenfunctions of the ICP.
+    beam, sample, min_gap : int, int, float
+        Beam width, vertices sampled for scoring, relative gap that makes an eigenvalue
+        simple.
+    seed : int
+
+    Returns
+    -------
+    Symmetry
+        The candidate with the smallest ICP residual among those whose C is not the identity
+        in disguise (at least one eigenfunction flipped: ``trace C ≤ k_refine − 2``).
+
+    Raises
+    ------
+    InputError
+        If every candidate refines to the identity.
+    SpectrumError
+        With fewer than two simple eigenvalues.
+    """
     if isinstance(mesh_or_basis, Basis):
         basis = mesh_or_basis
     elif isinstance(mesh_or_basis, Mesh):
         basis = eigenbasis(cotan_laplacian(mesh_or_basis), check_k(k))
     else:
         raise TypeError(f"expected a Mesh or a Basis, got {type(mesh_or_basis).__name__}")
-    idx, cands = sign_candidates(basis, dims, check=check, beam=max(beam, candidates),
-                                 sample=sample, min_gap=min_gap, random_state=random_state)
+    idx, cands = sign_candidates(basis, k_search, check=check, beam=max(beam, candidates),
+                                 sample=sample, min_gap=min_gap, seed=seed)
     g = _gps(basis, idx)
     tree = cKDTree(g)
     maps = [(tree.query(g * signs)[1], signs, score)
@@ -156,34 +201,52 @@ def intrinsic_symmetry(mesh_or_basis, dims: int = 8, *, k: int = 60, check: int 
         T, signs, score = maps[0]
         return Symmetry(T, signs, idx, score)
     nz = zero_modes(basis)
-    stop = min(basis.k, nz + check_k(refine_k, "refine_k"))
+    stop = min(basis.k, nz + check_k(k_refine, "k_refine"))
     phi = basis.eigenvectors[:, nz:stop]
-    pts = np.random.default_rng(random_state).choice(basis.n, min(sample, basis.n), replace=False)
+    pts = np.random.default_rng(seed).choice(basis.n, min(sample, basis.n), replace=False)
     best = None
     for T0, signs, score in maps:
         T, C, resid = _icp(phi, T0, check_k(refine, "refine"), pts)
         if np.trace(C) <= phi.shape[1] - 2 and (best is None or resid < best[0]):
             best = (resid, Symmetry(T, signs, idx, score))
     if best is None:
-        raise ValueError("every candidate refined to the identity: no intrinsic symmetry found")
+        raise InputError("every candidate refined to the identity: no intrinsic symmetry found")
     return best[1]
 
 
-def mirror_consensus(meshes, axis: int = 0, iterations: int = 10,
+@deprecated_signature(keyword_only=("axis", "iterations", "candidates"))
+def mirror_consensus(meshes, *, axis: int = 0, iterations: int = 10,
                      candidates: int = 3) -> np.ndarray:
     """The extrinsic left–right map shared by registrations of one template (FAUST-like data
     that ship no symmetry map): a reference for evaluating :func:`intrinsic_symmetry`.
 
-    Each shape is mirrored across its ``axis`` coordinate and rigidly aligned to itself by
-    ICP (``iterations`` rounds, Kabsch on the best 80% of the nearest-neighbour pairs);
-    σ(i) is the vertex j, among the ``candidates`` nearest to the mirrored vertex i in each
-    shape, that minimizes the median over the shapes of ``‖mirror(X_s)_i − X_s(j)‖`` — a
-    consensus that the asymmetric poses of a few shapes cannot bias."""
+    Each shape is mirrored across its ``axis`` coordinate and rigidly aligned to itself by ICP
+    (``iterations`` rounds, Kabsch on the best 80 % of the nearest-neighbour pairs); σ(i) is
+    the vertex j, among the ``candidates`` nearest to the mirrored vertex i in each shape,
+    that minimizes the median over the shapes of ``‖mirror(X_s)_i − X_s(j)‖`` — a consensus
+    that the asymmetric poses of a few shapes cannot bias.
+
+    Parameters
+    ----------
+    meshes : sequence of Mesh
+        Registrations with the same vertex count.
+    axis : int
+    iterations, candidates : int
+
+    Returns
+    -------
+    (n,) ndarray of int
+
+    Raises
+    ------
+    InputError
+        If the vertex counts differ.
+    """
     meshes = list(meshes)
     if not meshes or any(not isinstance(m, Mesh) for m in meshes):
         raise TypeError("mirror_consensus takes a non-empty sequence of Meshes")
     if any(m.n_vertices != meshes[0].n_vertices for m in meshes):
-        raise ValueError("the registrations must have the same number of vertices")
+        raise InputError("the registrations must have the same number of vertices")
     flip = np.ones(3)
     flip[axis] = -1.0
     Xs, cands = [], []

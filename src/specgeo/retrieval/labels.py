@@ -16,9 +16,21 @@ import csv
 import re
 from pathlib import Path
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError
+
 
 def label_from_name(path) -> str:
-    """The default class label of a mesh file (see the module docstring)."""
+    """The default class label of a mesh file (the rule of the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    str
+    """
     stem = Path(path).stem
     if "_" in stem:
         head = stem.rsplit("_", 1)[0]
@@ -33,14 +45,14 @@ def read_table(csv_path) -> dict[str, dict[str, str]]:
     with open(csv_path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     if not rows or not {"file", "label"} <= set(rows[0]):
-        raise ValueError(f"{csv_path}: a labels CSV needs a header with 'file' and 'label' "
+        raise InputError(f"{csv_path}: a labels CSV needs a header with 'file' and 'label' "
                          "columns")
     table = {}
     for i, r in enumerate(rows, start=2):
         if not r["file"] or not r["label"]:
-            raise ValueError(f"{csv_path}, line {i}: empty file or label")
+            raise InputError(f"{csv_path}, line {i}: empty file or label")
         if r["file"] in table:
-            raise ValueError(f"{csv_path}, line {i}: {r['file']!r} is listed twice")
+            raise InputError(f"{csv_path}, line {i}: {r['file']!r} is listed twice")
         table[r["file"]] = {k: (v or "") for k, v in r.items() if k is not None}
     return table
 
@@ -54,21 +66,41 @@ def lookup(table: dict, relpath: str) -> dict | None:
     return None
 
 
-def labels_for(relpaths, csv_path=None, field: str = "label") -> list[str]:
-    """The labels (or another column ``field``) of the given shapes; without ``csv_path``
-    the default file-name rule.  A shape missing from the CSV raises ``ValueError``."""
+@deprecated_signature(keyword_only=("field",))
+def labels_for(relpaths, csv_path=None, *, field: str = "label") -> list[str]:
+    """The labels (or another CSV column) of the given shapes.
+
+    Parameters
+    ----------
+    relpaths : sequence of str
+        The shapes' paths relative to the collection.
+    csv_path : str or Path, optional
+        A labels CSV (module docstring); without it, :func:`label_from_name`.
+    field : str
+        The column to read.
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    InputError
+        On a malformed CSV, a shape missing from it, a missing column, or a ``field`` other
+        than ``"label"`` without a CSV.
+    """
     if csv_path is None:
         if field != "label":
-            raise ValueError(f"field {field!r} needs a labels CSV")
+            raise InputError(f"field {field!r} needs a labels CSV")
         return [label_from_name(p) for p in relpaths]
     table = read_table(csv_path)
     out = []
     for p in relpaths:
         row = lookup(table, p)
         if row is None:
-            raise ValueError(f"{csv_path}: no row for {p!r}")
+            raise InputError(f"{csv_path}: no row for {p!r}")
         if field not in row:
-            raise ValueError(f"{csv_path}: no column {field!r}")
+            raise InputError(f"{csv_path}: no column {field!r}")
         out.append(row[field])
     return out
 

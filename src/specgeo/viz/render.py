@@ -24,7 +24,8 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from ..errors import InputError
+from .._deprecation import deprecated_signature
+from ..errors import IndexRangeError, InputError
 from ..io_safety import atomic_path
 
 __all__ = ["render", "render_gallery"]
@@ -50,7 +51,16 @@ def _camera(elevation: float, azimuth: float) -> np.ndarray:
 
 
 def is_planar(mesh) -> bool:
-    """Whether all vertices share one z coordinate (a planar domain drawn from the top)."""
+    """Whether all vertices share one z coordinate (a planar domain, drawn from the top).
+
+    Parameters
+    ----------
+    mesh : Mesh
+
+    Returns
+    -------
+    bool
+    """
     v = np.asarray(mesh.vertices)
     if len(v) == 0:
         return True
@@ -61,12 +71,12 @@ def is_planar(mesh) -> bool:
 def _resolve_views(mesh, views) -> list[tuple[float, float]]:
     if isinstance(views, str):
         if views != "auto":
-            raise ValueError(f"views must be 'auto', an int or a list of (elevation, "
+            raise InputError(f"views must be 'auto', an int or a list of (elevation, "
                              f"azimuth), got {views!r}")
         return [TOP_VIEW] if is_planar(mesh) else list(AUTO_VIEWS)
     if isinstance(views, (int, np.integer)):
         if views < 1:
-            raise ValueError(f"views must be >= 1, got {views}")
+            raise InputError(f"views must be >= 1, got {views}")
         if views == 1 and is_planar(mesh):
             return [TOP_VIEW]
         return [(20.0, -60.0 + 360.0 * i / views) for i in range(views)]
@@ -74,7 +84,7 @@ def _resolve_views(mesh, views) -> list[tuple[float, float]]:
         views = [views]
     out = [tuple(float(a) for a in v) for v in views]
     if not out or any(len(v) != 2 for v in out):
-        raise ValueError("views must be a non-empty list of (elevation, azimuth) pairs")
+        raise InputError("views must be a non-empty list of (elevation, azimuth) pairs")
     return out
 
 
@@ -312,10 +322,10 @@ def render(mesh, values=None, path=None, *, views="auto", cmap=None, vmin=None, 
     if colors is not None:
         colors = np.asarray(colors, dtype=np.float64)
         if vals is not None or colors.shape != (len(mesh.vertices), 3):
-            raise ValueError(f"colors must be ({len(mesh.vertices)}, 3) RGB per vertex, "
+            raise InputError(f"colors must be ({len(mesh.vertices)}, 3) RGB per vertex, "
                              "and not given together with values")
         if not (np.isfinite(colors).all() and colors.min() >= 0 and colors.max() <= 1):
-            raise ValueError("colors must be finite RGB values in [0, 1]")
+            raise InputError("colors must be finite RGB values in [0, 1]")
         colorbar = False
     vlist = _resolve_views(mesh, views)
     cm, norm = _colours(vals, cmap, vmin, vmax)
@@ -342,37 +352,145 @@ def render(mesh, values=None, path=None, *, views="auto", cmap=None, vmin=None, 
 
 
 def position_colors(mesh) -> np.ndarray:
-    """(n, 3) RGB colours from the vertex positions (bounding box mapped to the unit cube):
-    the picture of a map is the target coloured by ``position_colors(source)[T⁻¹]``."""
+    """RGB colours from the vertex positions (the bounding box mapped to the unit cube): the
+    picture of a map is the target coloured by ``position_colors(source)`` carried through it.
+
+    Parameters
+    ----------
+    mesh : Mesh
+
+    Returns
+    -------
+    (n, 3) ndarray
+    """
     v = np.asarray(mesh.vertices, dtype=np.float64)
     lo, hi = v.min(axis=0), v.max(axis=0)
     return 0.1 + 0.8 * (v - lo) / np.where(hi > lo, hi - lo, 1.0)
 
 
-def transferred_colors(source_colors, source_to_target, target_mesh) -> np.ndarray:
-    """Colours of the target vertices through a map source → target: each target vertex
-    gets the mean colour of the source vertices mapped onto it, and a vertex that nothing
-    maps to takes the colour of the nearest target vertex that has one."""
-    idx = np.asarray(source_to_target, dtype=np.int64)
+def map_indices(pointmap, n_source: int, n_target: int) -> np.ndarray:
+    """The target vertex of each source vertex of a map **source → target**, checked.
+
+    Parameters
+    ----------
+    pointmap : PointMap or (n_source,) array_like of int
+        A :class:`~specgeo.correspondence.PointMap` (as ``match(source, target).pointmap``)
+        or an array with ``pointmap[i]`` = the target vertex of source vertex i.
+    n_source, n_target : int
+        The vertex counts of the two meshes.
+
+    Returns
+    -------
+    (n_source,) ndarray of int64
+
+    Raises
+    ------
+    InputError
+        If the map does not have one index in ``[0, n_target)`` per source vertex, or a
+        PointMap goes to a different number of vertices.
+    """
+    if hasattr(pointmap, "n_target") and pointmap.n_target != n_target:
+        raise InputError(f"the point map goes to {pointmap.n_target} vertices, the target "
+                         f"mesh has {n_target}")
+    idx = np.asarray(getattr(pointmap, "indices", pointmap))
+    if idx.shape != (n_source,) or (idx.size and idx.dtype.kind not in "iu"):
+        raise InputError(f"need one integer target index per source vertex ({n_source}), "
+                         f"got shape {idx.shape}")
+    idx = idx.astype(np.int64)
+    if idx.size and (idx.min() < 0 or idx.max() >= n_target):
+        raise InputError(f"need one target index in [0, {n_target}) per source vertex")
+    return idx
+
+
+def pushed_values(values, pointmap, target_mesh) -> np.ndarray:
+    """Per-vertex values carried to the target through a map source → target: each target
+    vertex gets the mean of the source vertices mapped onto it, and a vertex that nothing maps
+    to takes the value of the nearest target vertex that has one (``f ∘ T⁻¹`` for a bijection
+    T).
+
+    Parameters
+    ----------
+    values : (n_source,) or (n_source, c) array_like
+        The values on the source.
+    pointmap : PointMap or array_like
+        The map source → target (:func:`map_indices`).
+    target_mesh : Mesh
+
+    Returns
+    -------
+    (n_target,) or (n_target, c) ndarray
+
+    Raises
+    ------
+    InputError
+        If the map does not fit (:func:`map_indices`).
+    """
+    vals = np.asarray(values, dtype=np.float64)
     n = len(target_mesh.vertices)
-    if idx.shape != (len(source_colors),) or (idx.size and (idx.min() < 0 or idx.max() >= n)):
-        raise ValueError(f"need one target index in [0, {n}) per source vertex")
+    idx = map_indices(pointmap, len(vals), n)
+    cols = vals.reshape(len(vals), -1)
     count = np.bincount(idx, minlength=n)
-    out = np.stack([np.bincount(idx, source_colors[:, c], minlength=n) for c in range(3)], 1)
+    out = np.stack([np.bincount(idx, cols[:, c], minlength=n) for c in range(cols.shape[1])], 1)
     hit = count > 0
     out[hit] /= count[hit, None]
     if not hit.all():
         v = np.asarray(target_mesh.vertices)
         _, near = cKDTree(v[hit]).query(v[~hit])
         out[~hit] = out[hit][near]
-    return out
+    return out.reshape((n,) + vals.shape[1:])
 
 
-def render_map(source_mesh, target_mesh, source_to_target, path=None, *, views="auto",
+@deprecated_signature(renamed={"source_to_target": "pointmap"})
+def transferred_colors(source_colors, pointmap, target_mesh) -> np.ndarray:
+    """Colours of the target vertices through a map source → target: :func:`pushed_values` of
+    the source colours.
+
+    Parameters
+    ----------
+    source_colors : (n_source, 3) array_like
+        E.g. :func:`position_colors` of the source.
+    pointmap : PointMap or array_like
+        The map source → target (:func:`map_indices`).
+    target_mesh : Mesh
+
+    Returns
+    -------
+    (n_target, 3) ndarray
+    """
+    return pushed_values(source_colors, pointmap, target_mesh)
+
+
+@deprecated_signature(renamed={"source_to_target": "pointmap"})
+def render_map(source_mesh, target_mesh, pointmap, path=None, *, views="auto",
                title=None, size=None, dpi=100) -> Figure:
     """A correspondence as transferred colours: the source coloured by position
     (:func:`position_colors`) beside the target coloured through the map
-    (:func:`transferred_colors`); one view each."""
+    (:func:`transferred_colors`); one view each.
+
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+    pointmap : PointMap or array_like
+        The map **source → target** (as ``match(source, target).pointmap``); an array has
+        ``pointmap[i]`` = the target vertex of source vertex i (:func:`map_indices`).
+    path : str or Path, optional
+        PNG to write.
+    views : ``"auto"`` or list of (elevation, azimuth)
+        The first view of each mesh is drawn.
+    title : str, optional
+    size : (width, height), optional
+        Pixels per panel (default 400 wide).
+    dpi : int
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    InputError
+        If the map does not fit the meshes.
+    """
     col = position_colors(source_mesh)
     views_s, views_t = _resolve_views(source_mesh, views), _resolve_views(target_mesh, views)
     W, H = _auto_size(source_mesh, views_s[:1], size, 400)
@@ -381,7 +499,7 @@ def render_map(source_mesh, target_mesh, source_to_target, path=None, *, views="
     fig = Figure(figsize=(FW / dpi, FH / dpi), dpi=dpi)
     FigureCanvasAgg(fig)
     pairs = ((source_mesh, col, views_s[0]),
-             (target_mesh, transferred_colors(col, source_to_target, target_mesh), views_t[0]))
+             (target_mesh, transferred_colors(col, pointmap, target_mesh), views_t[0]))
     for i, (mesh, c, view) in enumerate(pairs):
         ax = fig.add_axes((i * W / FW, 0, W / FW, H / FH))
         ax.imshow(_view_image(mesh, None, False, view, W, H, None, None, True, False, c),
@@ -398,14 +516,37 @@ def render_gallery(mesh, basis_or_matrix, indices, path=None, *, labels=None, nc
                    dpi=100) -> Figure:
     """A grid of single-view renders of several functions (e.g. eigenfunctions).
 
-    ``basis_or_matrix`` is a Basis-like object (``.eigenvectors`` (n, k), optional
-    ``.eigenvalues``) or an (n, c) / (m, c) array of functions.  Panel j shows column
-    ``indices[j]`` with its own colour range, symmetric about 0, titled ``labels[j]`` or
-    ``"φ_i, λ=…"`` (``"column i"`` for a plain array).  ``view`` is one (elevation,
-    azimuth) pair (default: top view for planar meshes, else the first auto view);
-    ``size`` the (width, height) of a panel in pixels (default 300 wide, height from the
-    view's aspect).
-    Written to ``path`` as a PNG if given; returns the Figure.
+    Parameters
+    ----------
+    mesh : Mesh
+    basis_or_matrix : Basis or (n, c) / (m, c) array_like
+        A Basis-like object (``.eigenvectors`` (n, k), optional ``.eigenvalues``) or an array
+        of per-vertex or per-face functions.
+    indices : sequence of int
+        Panel j shows column ``indices[j]`` with its own colour range, symmetric about 0.
+    path : str or Path, optional
+        PNG to write.
+    labels : sequence of str, optional
+        Panel titles (default ``"φ_i, λ=…"``, ``"column i"`` for a plain array).
+    ncols : int
+        Panels per row.
+    view : (elevation, azimuth), optional
+        Default: the top view for planar meshes, else the first automatic view.
+    size : (width, height), optional
+        Pixels per panel (default 300 wide, height from the view's aspect).
+    cmap, shading, dpi
+        Colour map, Lambert shading, resolution.
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    IndexRangeError
+        If an index is not a column of ``basis_or_matrix``.
+    InputError
+        On values that do not fit the mesh.
     """
     vecs = np.asarray(getattr(basis_or_matrix, "eigenvectors", basis_or_matrix), dtype=float)
     lams = getattr(basis_or_matrix, "eigenvalues", None)
@@ -413,12 +554,12 @@ def render_gallery(mesh, basis_or_matrix, indices, path=None, *, labels=None, nc
         vecs = vecs[:, None]
     idx = [int(i) for i in np.atleast_1d(indices)]
     if not idx:
-        raise ValueError("indices is empty")
+        raise InputError("indices is empty")
     bad = [i for i in idx if not -vecs.shape[1] <= i < vecs.shape[1]]
     if bad:
-        raise ValueError(f"indices {bad} out of range for {vecs.shape[1]} functions")
+        raise IndexRangeError(f"indices {bad} out of range for {vecs.shape[1]} functions")
     if labels is not None and len(labels) != len(idx):
-        raise ValueError(f"{len(labels)} labels for {len(idx)} indices")
+        raise InputError(f"{len(labels)} labels for {len(idx)} indices")
     view = tuple(view) if view is not None else (TOP_VIEW if is_planar(mesh) else AUTO_VIEWS[0])
     W, H = _auto_size(mesh, [view], size, 300)
     ncols = max(1, min(int(ncols), len(idx)))
