@@ -55,8 +55,6 @@ POSITIONAL_DEFAULTS = {"k", "t", "bits", "path", "basis", "energies", "coefficie
 KEYWORD_ONLY_PENDING = {
     "specgeo.retrieval.collection.build_index", "specgeo.retrieval.collection.query",
     "specgeo.retrieval.collection.retrieve",
-    "specgeo.processing.filtering.enhance", "specgeo.processing.filtering.exaggerate",
-    "specgeo.processing.filtering.smooth_lowpass",
     "specgeo.processing.filtering.filter_coordinates",
     "specgeo.processing.smoothing.implicit_smoothing",
     "specgeo.processing.smoothing.laplacian_smoothing",
@@ -136,7 +134,7 @@ def test_deprecated_aliases_map_banned_names_onto_parameters():
         ("specgeo.correspondence.fmap.fit_functional_map", "k_source"): "k",
         ("specgeo.correspondence.fmap.FunctionalMapEnergy", "k_source"): "k",
         ("specgeo.correspondence.study.run_study", "n_eig"): "k",
-        ("specgeo.correspondence.registration.match_features", "n_neighbours"): "n_neighbors",
+        ("specgeo.correspondence.tensor_matching.match_features", "n_neighbours"): "n_neighbors",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "dims"): "k_search",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "refine_k"): "k_refine",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "random_state"): "seed",
@@ -239,7 +237,8 @@ NUMPYDOC_PENDING = {
     "specgeo", "specgeo.errors", "specgeo.filters", "specgeo.mesh", "specgeo.operators",
     "specgeo.spectrum", "specgeo.kernels", "specgeo.distances", "specgeo.wavelets",
     "specgeo.datasets",
-    "specgeo.correspondence.registration", "specgeo.correspondence.partial",
+    "specgeo.correspondence.heat_registration", "specgeo.correspondence.tensor_matching",
+    "specgeo.correspondence.partial",
     "specgeo.retrieval.collection", "specgeo.processing.filtering",
     "specgeo.processing.smoothing", "specgeo.inverse.isospectral",
 }
@@ -281,10 +280,12 @@ def test_numpydoc_parameters_where_done():
 #: bare ``raise ValueError(`` left in the upper layers: files another refactor owns
 #: (issue 15 items 2–3) or another helper is editing; the counts may only go down
 BARE_VALUE_ERRORS = {
-    "correspondence/partial.py": 3, "correspondence/registration.py": 25,
-    "correspondence/study.py": 10, "inverse/isospectral.py": 12,
-    "processing/filtering.py": 6, "processing/smoothing.py": 12,
-    "retrieval/collection.py": 10,
+    "correspondence/partial.py": 3, "correspondence/study.py": 10,
+    "correspondence/geodesic_sampling.py": 3, "correspondence/heat_registration.py": 10,
+    "correspondence/registration_evaluation.py": 2, "correspondence/tensor_matching.py": 10,
+    "inverse/isospectral.py": 12, "processing/filtering.py": 4, "processing/smoothing.py": 12,
+    "retrieval/collection.py": 6, "retrieval/index_files.py": 1, "retrieval/methods.py": 1,
+    "retrieval/records.py": 2,
 }
 
 

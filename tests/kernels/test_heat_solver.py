@@ -51,7 +51,7 @@ def test_eigenvectors_are_damped_by_the_backward_euler_factor():
 def test_lumped_mass_of_a_fem_operator_is_the_lumped_operator():
     mesh = irregular_patch(90, seed=3)
     f = np.random.default_rng(1).standard_normal(mesh.n_vertices)
-    got = HeatSolver(cotan_laplacian(mesh, mass="fem"), 0.02, 3, mass="lumped")(f)
+    got = HeatSolver(cotan_laplacian(mesh, mass="fem"), 0.02, 3, lumped=True)(f)
     want = HeatSolver(cotan_laplacian(mesh, mass="lumped"), 0.02, 3)(f)
     assert np.allclose(got, want, rtol=0, atol=1e-13)
 
@@ -84,8 +84,7 @@ def test_implicit_step_holds_prescribed_vertices():
 @pytest.mark.parametrize("kw, match", [(dict(t=0.0), "t must be finite and positive"),
                                        (dict(t=np.inf), "t must be finite and positive"),
                                        (dict(t=1.0, steps=0), "steps must be a positive"),
-                                       (dict(t=1.0, steps=1.5), "steps must be a positive"),
-                                       (dict(t=1.0, mass="fem"), "mass must be one of")])
+                                       (dict(t=1.0, steps=1.5), "steps must be a positive")])
 def test_bad_parameters_are_refused(kw, match):
     with pytest.raises(ValueError, match=match):
         HeatSolver(cotan_laplacian(icosphere(1)), **kw)

@@ -92,7 +92,7 @@ class _Heat:
         if not (np.isfinite(self.t) and self.t > 0):
             raise ValueError(f"t must be finite and positive, got {t}")
         if heat == "euler":
-            self._flow = HeatSolver(source, self.t, steps, mass="lumped").apply_free
+            self._flow = HeatSolver(source, self.t, steps, lumped=True).apply_free
         else:
             r = 1.0 / np.sqrt(self.a)
             sym = (-self.t * (sp.diags(r) @ source.stiffness @ sp.diags(r))).tocsr()

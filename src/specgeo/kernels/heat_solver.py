@@ -24,22 +24,22 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import HeatTimeError, InputError
 from ..linalg import factorize
 from ..operators.free import free_operator
 
-MASSES = ("operator", "lumped")
 
 
 def _positive_time(t) -> float:
     t = float(t)
     if not (np.isfinite(t) and t > 0):
-        raise ValueError(f"t must be finite and positive, got {t}")
+        raise HeatTimeError(f"t must be finite and positive, got {t}")
     return t
 
 
 def _steps(steps) -> int:
     if int(steps) != steps or steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps}")
+        raise InputError(f"steps must be a positive integer, got {steps}")
     return int(steps)
 
 
@@ -58,7 +58,7 @@ class ImplicitHeatStep:
 
     Raises
     ------
-    ValueError
+    HeatTimeError
         when τ is not finite and positive.
     """
 
@@ -100,14 +100,17 @@ class HeatSolver:
     steps : int
         The number s of implicit steps of size t/s (default 1, as in Crane et al.'s heat
         method; see the module docstring for the error).
-    mass : ``"operator"`` (the operator's B, default) or ``"lumped"`` (``diag(B_ff·1)``,
-        the row sums of B restricted to the free vertices: for an operator without
-        constrained vertices, the vertex areas).
+    lumped : bool
+        Step with the operator's B (default) or, if true, with ``diag(B_ff·1)``, the row
+        sums of B restricted to the free vertices (for an operator without constrained
+        vertices, the vertex areas).
 
     Raises
     ------
-    ValueError
-        for a non-positive t, a non-integer or non-positive ``steps`` or an unknown ``mass``.
+    HeatTimeError
+        for a non-positive or non-finite t.
+    InputError
+        for a non-integer or non-positive ``steps``.
 
     Example
     -------
@@ -115,13 +118,11 @@ class HeatSolver:
     >>> F, G = solver(f), solver(g)                 # one factorization, two solves
     """
 
-    def __init__(self, op, t: float, steps: int = 1, mass: str = "operator"):
-        if mass not in MASSES:
-            raise ValueError(f"mass must be one of {MASSES}, got {mass!r}")
+    def __init__(self, op, t: float, steps: int = 1, *, lumped: bool = False):
         self.operator = free_operator(op)
         self.t, self.steps = _positive_time(t), _steps(steps)
         A = self.operator
-        M = A.B if mass == "operator" else sp.diags(np.asarray(A.B.sum(axis=1)).ravel())
+        M = sp.diags(np.asarray(A.B.sum(axis=1)).ravel()) if lumped else A.B
         self._step = ImplicitHeatStep(A.L, M, self.t / self.steps)
 
     def apply_free(self, u: np.ndarray) -> np.ndarray:
@@ -139,13 +140,13 @@ class HeatSolver:
         return A.scatter(self.apply_free(A.gather(f)), f.shape, None)
 
 
-def heat_solve(op, f, t: float, steps: int = 1, mass: str = "operator") -> np.ndarray:
-    """One-shot :class:`HeatSolver`: ``HeatSolver(op, t, steps, mass)(f)``.
+def heat_solve(op, f, t: float, steps: int = 1, *, lumped: bool = False) -> np.ndarray:
+    """One-shot :class:`HeatSolver`: ``HeatSolver(op, t, steps, lumped=lumped)(f)``.
 
     Parameters and errors as in :class:`HeatSolver`; ``f`` is (n,) or (n, c), and so is
     the result (zero at constrained vertices).
     """
-    return HeatSolver(op, t, steps, mass)(f)
+    return HeatSolver(op, t, steps, lumped=lumped)(f)
 
 
-__all__ = ["HeatSolver", "ImplicitHeatStep", "heat_solve", "MASSES"]
+__all__ = ["HeatSolver", "ImplicitHeatStep", "heat_solve"]
