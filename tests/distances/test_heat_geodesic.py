@@ -8,6 +8,7 @@ from scipy.spatial import Delaunay
 from threadpoolctl import threadpool_limits
 
 from _checks import data
+from _meshes import irregular_patch
 from specgeo.datasets import flat_torus, icosphere, rectangle
 from specgeo.distances import (HeatGeodesicSolver, exact_geodesic, face_gradient,
                                heat_geodesic, varadhan_distance)
@@ -178,6 +179,29 @@ def test_intrinsic_heat_method_on_non_delaunay_meshes():
         assert plain > 0.1 and ours < robust < plain
 
 
+def test_boundary_slivers_flip_on_the_double():
+    """A random-point patch whose boundary is the 4 corners of the square (every boundary
+    edge faces an angle near π, tests/_meshes.py): the whole method runs on the intrinsic
+    Delaunay double (:func:`specgeo.mesh.delaunay_double`), where those edges flip, as in
+    potpourri3d's tufted cover.  Against exact polyhedral geodesics, from two boundary
+    corners and an interior vertex: measured 2.297 %, 2.932 %, 3.886 % (potpourri3d 2.297 %,
+    2.932 %, 4.093 %; the Neumann half of ``boundary="average"`` is what a boundary source
+    sees, hence the equality).  Keeping the boundary edges unflipped (before) gave 16.3 %,
+    20.7 %, 14.7 %, like the input triangulation (15.9 %, 20.9 %, 14.9 %).  Tolerance: 1 %
+    relative above potpourri3d."""
+    pp3d = pytest.importorskip("potpourri3d")
+    mesh = irregular_patch(400)
+    solver = HeatGeodesicSolver(mesh)
+    assert solver.fold is not None and solver.mesh.n_vertices == 2 * mesh.n_vertices
+    peer = pp3d.MeshHeatMethodDistanceSolver(mesh.vertices, mesh.faces)
+    for src in (0, 1, 200):
+        exact = exact_geodesic(mesh, src)
+        ours = mean_relative_error(solver(src), exact)
+        assert ours <= 1.01 * mean_relative_error(peer.compute_distance(src), exact)
+        assert ours < 0.045
+        assert mean_relative_error(heat_geodesic(mesh, src, intrinsic=False), exact) > 0.1
+
+
 def test_heat_time_outside_the_spectrum_is_refused():
     """Unit sphere: t = 1e-100 underflows (the heat never leaves the source's rings) and
     t = 1e300 leaves u constant to rounding; both raise HeatTimeError naming the usable
@@ -208,7 +232,11 @@ def test_bad_arguments():
         solver(10 ** 6)
     with pytest.raises(ValueError, match="vertex indices"):
         solver([])
-    assert HeatGeodesicSolver(mesh, t=0.5).m == pytest.approx(0.5 / mesh.mean_edge_length ** 2)
+    # m = t / h² with h the mean edge length of the triangulation used (here the intrinsic
+    # double of the open square, whose boundary edges count once and interior edges twice)
+    fixed = HeatGeodesicSolver(mesh, t=0.5)
+    assert fixed.m == pytest.approx(0.5 / fixed.mesh.mean_edge_length ** 2)
+    assert fixed.mesh.mean_edge_length == pytest.approx(mesh.mean_edge_length, rel=0.05)
 
 
 @pytest.fixture(scope="module")

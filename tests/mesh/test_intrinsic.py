@@ -4,13 +4,15 @@ Delaunay meshes (unchanged), and the invariants of a flip (area, unflipped lengt
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from scipy.spatial import Delaunay
 
 from _checks import data
+from _meshes import irregular_patch
 from specgeo.datasets import flat_torus, icosphere
 from specgeo.errors import MeshError, SpecgeoWarning
 from specgeo.mesh import Mesh, intrinsic_delaunay, read_mesh
-from specgeo.mesh.intrinsic import DELAUNAY_TOL
+from specgeo.mesh.intrinsic import DELAUNAY_TOL, delaunay_double
 from specgeo.operators import cotan_laplacian, cotan_stiffness
 
 
@@ -207,3 +209,31 @@ def test_intrinsic_operator_improves_the_spectrum_of_a_flipped_sphere():
     plain, fixed, ref = error(flipped, False), error(flipped, True), error(sphere, False)
     assert plain > 1.5 * ref
     assert fixed < 1.1 * ref
+
+
+def test_double_flips_the_boundary_edges_and_is_the_tufted_laplacian():
+    """A random-point patch whose boundary is the 4 corners of the square: its boundary
+    edges face angles near π, which :func:`intrinsic_delaunay` cannot flip (weights < −1).
+    On the double every edge is Delaunay (the folded weights are non-negative; the double's
+    own vertex pairs mean nothing, its faces mix a vertex and its mirror copy), the double
+    covers the area twice, and the folded operator ½ Pᵀ L P, ½ Pᵀ B P is robust_laplacian's
+    tufted Laplacian and lumped mass (Sharp & Crane 2020) to rounding (measured 1e-14
+    relative)."""
+    robust_laplacian = pytest.importorskip("robust_laplacian")
+    mesh = irregular_patch(400)
+    L_flat = cotan_stiffness(intrinsic_delaunay(mesh)).tocoo()
+    assert L_flat.data[L_flat.row != L_flat.col].max() > 1.0
+    double, fold = delaunay_double(mesh)
+    n = mesh.n_vertices
+    np.testing.assert_array_equal(fold, np.tile(np.arange(n), 2))
+    assert double.area == pytest.approx(2 * mesh.area, rel=1e-12)
+    op = cotan_laplacian(double, mass="lumped")
+    copy = sp.csr_matrix((np.ones(2 * n), (np.arange(2 * n), fold)), shape=(2 * n, n))
+    folded_L = 0.5 * (copy.T @ op.stiffness @ copy)
+    folded_M = 0.5 * (copy.T @ op.mass @ copy)
+    off = folded_L.tocoo()
+    assert off.data[off.row != off.col].max() <= DELAUNAY_TOL
+    ref_L, ref_M = robust_laplacian.mesh_laplacian(np.asarray(mesh.vertices),
+                                                   np.asarray(mesh.faces))
+    assert abs(folded_L - ref_L).max() <= 1e-12 * abs(ref_L).max()
+    assert abs(folded_M - ref_M).max() <= 1e-12 * abs(ref_M).max()

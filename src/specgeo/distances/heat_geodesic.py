@@ -18,11 +18,18 @@ of the mesh (:func:`specgeo.mesh.intrinsic_delaunay`; Fisher, Springborn, Bobenk
 Schröder 2007, mollified as in Sharp & Crane 2020): the same vertices and surface, but an
 M-matrix heat step (``u > 0``, a maximum principle) and gradients in each intrinsic face's
 own 2-D layout (the flipped faces have no 3-D embedding).  This is what keeps the method
-accurate on remeshed scans with obtuse triangles (measured in docs/filters.md).
+accurate on remeshed scans with obtuse triangles (measured in docs/filters.md).  On a mesh
+with boundary the triangulation is that of the mesh's *double*
+(:func:`specgeo.mesh.delaunay_double`: two mirror copies glued along the boundary, the tufted
+cover of Sharp & Crane 2020 on which potpourri3d's robust heat method runs), so that the
+boundary edges flip too; the operators are folded back onto the mesh's vertices.  A boundary
+edge facing an obtuse angle otherwise keeps a negative cotangent weight (measured on the
+shrec16 holes_horse_1 mesh from boundary vertex 10: 2.67 % mean relative error unflipped,
+1.57 % on the double, potpourri3d 1.63 %; docs/accuracy.md).
 
 ``t = m h²`` with h the mean edge length of the triangulation used (the intrinsic Delaunay
-one by default, as potpourri3d does; its edges are shorter than a sliver mesh's), the
-paper's ``m = 1``.  Heat
+one by default, or its double, whose interior edges count twice and boundary edges once, as
+in potpourri3d; its edges are shorter than a sliver mesh's), the paper's ``m = 1``.  Heat
 times are checked against the spectrum: outside ``1/λ_max ≤ t ≤ 10⁸/λ₂`` (``λ_max`` the
 Gershgorin bound of ``B⁻¹L``, ``λ₂`` by three inverse iterations) a
 :class:`~specgeo.errors.SpecgeoWarning` names the usable range, and a query raises
@@ -52,7 +59,7 @@ from ..filters import heat
 from ..kernels import truncated
 from ..linalg import factorize
 from ..mesh.core import Mesh
-from ..mesh.intrinsic import check_metric, intrinsic_delaunay
+from ..mesh.intrinsic import check_metric, delaunay_double, intrinsic_delaunay
 from ..operators.base import Operator
 from ..operators.cotangent import cotan_laplacian
 from ..operators.pointcloud import robust_mesh_laplacian
@@ -141,7 +148,10 @@ class HeatGeodesicSolver:
     Attributes
     ----------
     t, m : the heat time and its factor ``t / h²``
-    mesh : the triangulation used (the intrinsic Delaunay one by default)
+    mesh : the triangulation used (the intrinsic Delaunay one by default; on a mesh with
+        boundary its double, with 2n vertices, see :func:`specgeo.mesh.delaunay_double`)
+    fold : (2n,) int, the input vertex of each vertex of ``mesh`` when it is the double,
+        else None
     op : the cotangent :class:`~specgeo.operators.Operator` used
     usable_t : (t_min, t_max) the heat times the spectrum allows (see the module docstring)
 
@@ -174,22 +184,26 @@ class HeatGeodesicSolver:
             raise ValueError(f"t must be finite and positive, got {t}")
         check_metric(mesh)
         heat_op = robust_mesh_laplacian(mesh) if robust else None
-        if intrinsic:
-            mesh = intrinsic_delaunay(mesh, warn=False)
-        self.mesh = mesh
-        h2 = mesh.mean_edge_length ** 2
+        boundary_vertices = mesh.boundary_vertices
+        self.fold = None
+        if intrinsic and len(boundary_vertices):
+            self.mesh, self.fold = delaunay_double(mesh)
+            self.op, self._grad, areas = _folded(self.mesh, self.fold, mesh.n_vertices, mass)
+        else:
+            self.mesh = intrinsic_delaunay(mesh, warn=False) if intrinsic else mesh
+            self.op = cotan_laplacian(self.mesh, mass=mass)
+            self._grad, areas = face_gradient(self.mesh), self.mesh.face_areas
+        h2 = self.mesh.mean_edge_length ** 2
         self.t = float(m * h2 if t is None else t)
         self.m = self.t / h2
-        self.op = cotan_laplacian(mesh, mass=mass)
         heat_op = heat_op or self.op
         self.boundary = boundary
-        self._grad = face_gradient(mesh)
-        self._div = self._grad.T.multiply(np.repeat(mesh.face_areas, 2)).tocsr()  # Gᵀ A
+        self._div = self._grad.T.multiply(np.repeat(areas, 2)).tocsr()  # Gᵀ A
         heat_matrix = (heat_op.mass + self.t * heat_op.stiffness).tocsr()
         free = ~self.op.constrained
         interior = free.copy()
-        interior[mesh.boundary_vertices] = False
-        if len(mesh.boundary_vertices) == 0:
+        interior[boundary_vertices] = False
+        if len(boundary_vertices) == 0:
             boundary = "neumann"
         self._systems = [np.flatnonzero(s) for s, use in
                          ((free, boundary != "dirichlet"), (interior, boundary != "neumann"))
@@ -217,8 +231,8 @@ class HeatGeodesicSolver:
                                 f"(m = t/h² = {self.m:.3g}) "
                                 f"({exc}); use t in the usable range "
                                 f"[{lo:.3g}, {hi:.3g}] of this mesh") from exc
-        self._is_boundary = np.zeros(mesh.n_vertices, bool)
-        self._is_boundary[mesh.boundary_vertices] = True
+        self._is_boundary = np.zeros(self.op.n, bool)
+        self._is_boundary[boundary_vertices] = True
 
     def heat(self, sources) -> np.ndarray:
         """Step 1: ``u`` with ``(B + tL) u = Σ_s e_s`` (the average of the Neumann and
@@ -284,6 +298,23 @@ class HeatGeodesicSolver:
                               "where the Dirichlet heat step vanishes; use boundary='average' "
                               "or 'neumann'")
         return s
+
+
+def _folded(double: Mesh, fold: np.ndarray, n: int, mass: str):
+    """The cotangent :class:`Operator`, the gradient and the face areas of a mesh on its
+    intrinsic Delaunay double (:func:`~specgeo.mesh.intrinsic.delaunay_double`), for the
+    functions of the mesh (mirror-symmetric on the double): with the copy matrix ``P``,
+    ``½ Pᵀ L P``, ``½ Pᵀ B P``, ``G P`` and half the double's face areas (each point of the
+    surface is covered twice), so that ``Gᵀ diag(A) G`` is still the stiffness."""
+    copy = sp.csr_matrix((np.ones(len(fold)), (np.arange(len(fold)), fold)),
+                         shape=(len(fold), n))
+    op = cotan_laplacian(double, mass=mass)
+    stiffness = (0.5 * (copy.T @ op.stiffness @ copy)).tocsr()
+    mass_matrix = (0.5 * (copy.T @ op.mass @ copy)).tocsr()
+    constrained = np.asarray(mass_matrix.sum(axis=1)).ravel() <= 0
+    folded = Operator(stiffness, mass_matrix, "cotan", mass, "neumann", constrained,
+                      {"intrinsic": "double"})
+    return folded, (face_gradient(double) @ copy).tocsr(), 0.5 * double.face_areas
 
 
 def _usable_times(op: Operator, poisson: GroundedLaplacian, iterations: int = 3):

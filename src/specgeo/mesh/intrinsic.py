@@ -27,6 +27,8 @@ between inconsistently oriented faces; an edge is also kept when its flip would 
 edge that already exists (the result would no longer be a simplicial complex, which
 :class:`~specgeo.mesh.Mesh` requires).  The triangulation is then Delaunay everywhere else; a
 :class:`~specgeo.errors.SpecgeoWarning` says how many interior edges stayed non-Delaunay.
+The boundary edges flip on the *double* of the surface (:func:`delaunay_double`), which is
+what the heat method runs on for meshes with boundary.
 """
 
 from __future__ import annotations
@@ -99,7 +101,8 @@ def mollify(face_lengths: np.ndarray, mean_edge_length: float,
     return (l + delta if delta > 0 else l), delta
 
 
-def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100_000):
+def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100_000, *,
+                     edge_ids=None, check=None):
     """Flip the edges of a triangulation given by edge lengths until it is intrinsic Delaunay.
 
     Parameters
@@ -110,6 +113,16 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     n_vertices : int
     max_rounds : safety bound on the number of flip rounds (never reached: the flip algorithm
         terminates, Fisher et al. 2007, Thm. 2)
+    edge_ids : (m, 3) int, optional
+        ``[f, i]`` the edge opposite corner i of f, for a triangulation whose edges are not
+        determined by their end points (the double of :func:`delaunay_double`, where an edge
+        and its mirror copy can join the same two boundary vertices).  By default edges are
+        the vertex pairs and a flip that would create an existing pair is kept (the result
+        stays simplicial); with ``edge_ids`` such flips are done, and only a flip that would
+        join a vertex to itself, or whose quad has two sides glued to each other, is kept.
+    check : (m, 3) bool, optional
+        the corners whose opposite edge may be non-Delaunay (default all): the other edges
+        are examined only once a flip next to them has changed their quad
 
     Returns
     -------
@@ -123,10 +136,15 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     n = max(int(n_vertices), 1)
     # half-edge s = 3f + k is the edge of f opposite corner k, from F[f,k+1] to F[f,k+2]
     tail, head = F[:, _NEXT].ravel(), F[:, _PREV].ravel()
-    key_he = np.minimum(tail, head) * n + np.maximum(tail, head)
-    key, edge_of, counts = np.unique(key_he, return_inverse=True, return_counts=True)
+    simplicial = edge_ids is None
+    if simplicial:
+        key_he = np.minimum(tail, head) * n + np.maximum(tail, head)
+        key, edge_of, counts = np.unique(key_he, return_inverse=True, return_counts=True)
+    else:
+        _, edge_of, counts = np.unique(np.asarray(edge_ids, np.int64).ravel(),
+                                       return_inverse=True, return_counts=True)
     edge_of = edge_of.ravel()
-    E = len(key)
+    E = len(counts)
     FE = edge_of.reshape(m, 3)                                 # edge id opposite each corner
     order = np.argsort(edge_of, kind="stable")
     start = np.concatenate([[0], np.cumsum(counts)[:-1]])
@@ -136,8 +154,15 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     slots[two, 1] = order[start[two] + 1]
     s0, s1 = slots[two, 0], slots[two, 1]
     flippable = np.zeros(E, bool)
-    flippable[two] = (tail[s0] == head[s1]) & (head[s0] == tail[s1])  # opposite orientation
-    cand = np.flatnonzero(flippable)
+    flippable[two] = ((tail[s0] == head[s1]) & (head[s0] == tail[s1]) if simplicial else  # opposite
+                      s0 // 3 != s1 // 3)                # orientation; edge_ids: as the caller glues
+    if check is not None:
+        checked = np.zeros(E, bool)
+        checked[edge_of[np.asarray(check, bool).ravel()]] = True
+        flippable_now = flippable & checked
+    else:
+        flippable_now = flippable
+    cand = np.flatnonzero(flippable_now)
     n_flips = 0
     for _ in range(max_rounds):
         if len(cand) == 0:
@@ -149,9 +174,12 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
         bad = cot_sum < -DELAUNAY_TOL
         a, d = F[f, k], F[g, j]
         new_key = np.minimum(a, d) * n + np.maximum(a, d)
-        skey = np.sort(key)
-        pos = np.minimum(np.searchsorted(skey, new_key), E - 1)
-        blocked = (a == d) | (skey[pos] == new_key)
+        if simplicial:
+            skey = np.sort(key)
+            pos = np.minimum(np.searchsorted(skey, new_key), E - 1)
+            blocked = (a == d) | (skey[pos] == new_key)
+        else:   # a Δ-complex: only a face with a repeated vertex or a self-glued quad
+            blocked = (a == d) | (d == F[f, _NEXT[k]]) | (d == F[f, _PREV[k]]) | (f == g)
         viol = np.flatnonzero(bad & ~blocked)
         if len(viol) == 0:
             break
@@ -191,7 +219,8 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
         L[g] = np.stack([l_ca, l_ad, l_dc], axis=1)
         FE[f] = np.stack([e_bd, e, e_ab], axis=1)
         FE[g] = np.stack([e_ca, e, e_dc], axis=1)
-        key[e] = new_key[sel]
+        if simplicial:
+            key[e] = new_key[sel]
         n_flips += len(e)
         # next round: the unflipped violators and the outer edges of the flipped quads
         mark = np.zeros(E, bool)
@@ -257,3 +286,68 @@ def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool =
         warnings.warn(f"{kept} interior edge(s) stay non-Delaunay: flipping them would "
                       "duplicate an existing edge", SpecgeoWarning, stacklevel=2)
     return Mesh(mesh.vertices, faces, face_lengths=lengths)
+
+
+def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.ndarray]:
+    """The intrinsic Delaunay triangulation of the *double* of a surface with boundary: the
+    mesh and a mirror copy of it (faces reversed) glued along the boundary edges, a closed
+    surface on which the boundary edges are interior and flip like any other edge.
+
+    Functions on the mesh are the mirror-symmetric functions on the double, and the
+    Neumann problem on the mesh is the closed problem on the double restricted to them: with
+    ``P`` the 2n × n copy matrix of ``fold``, ``½ Pᵀ L P`` and ``½ Pᵀ B P`` are the cotangent
+    stiffness and mass of the mesh on an intrinsic triangulation that is Delaunay at the
+    boundary too.  This is the tufted cover of Sharp & Crane ("A Laplacian for nonmanifold
+    triangle meshes", SGP 2020) of a manifold mesh, on which geometry-central's (and
+    potpourri3d's) robust heat method runs: a flipped boundary edge joins a vertex to its
+    mirror image.  The mesh is flipped first (:func:`intrinsic_delaunay`), then the double
+    from its boundary edges and the edges that flip had to keep, with the edges given by
+    their sides (``edge_ids`` of :func:`flip_to_delaunay`), so that two edges may join the
+    same vertices.  Every vertex has its own mirror copy, and the flips take a face's
+    vertices from one side of the quad, so a face may hold a vertex on one sheet and its
+    neighbour's copy on the other: only ``fold`` of the faces is meaningful, and only
+    per-face quantities (areas, gradients, the folded matrices) of the double.  Kept: a flip
+    that would repeat a vertex in a face (a self-loop of the tufted cover, at a vertex of
+    degree 2), non-manifold and inconsistently oriented edges.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        embedded or intrinsic, with or without boundary.
+    mollify_factor : float
+        as for :func:`intrinsic_delaunay`.
+
+    Returns
+    -------
+    double : Mesh
+        2n vertices (vertex i and its mirror copy n + i at the same position), 2m faces
+        with ``face_lengths``, area twice the mesh's.
+    fold : (2n,) int
+        the vertex of ``mesh`` each vertex of ``double`` copies (``i mod n``).
+
+    Raises
+    ------
+    MeshError
+        the mesh has no usable metric (see :func:`check_metric`).
+    """
+    # flipping the mesh first leaves only the flips at the boundary to the (twice as large)
+    # double, which reaches the same Delaunay triangulation (Fisher et al. 2007, Thm. 2)
+    flat = intrinsic_delaunay(mesh, mollify_factor, warn=False)
+    lengths = np.sqrt(flat.squared_edge_lengths)
+    n, m, faces = flat.n_vertices, flat.n_faces, flat.faces
+    _, inverse, counts = flat._edge_index
+    edge = inverse.reshape(3, m).T                       # edge opposite each corner
+    on_boundary = counts[edge] == 1
+    fold = np.concatenate([np.arange(n), np.arange(n)])
+    back = [0, 2, 1]                                     # reversed corner order
+    double_faces = np.concatenate([faces, n + faces[:, back]])
+    double_lengths = np.concatenate([lengths, lengths[:, back]])
+    double_edges = np.concatenate([edge, np.where(on_boundary, edge, edge + len(counts))[:, back]])
+    # to check: the boundary edges and the edges the simplicial flips had to keep
+    cot = _cot(np.repeat(lengths, 3, axis=0), np.repeat(_areas(lengths), 3),
+               np.tile([0, 1, 2], m)).reshape(m, 3)
+    kept = np.bincount(edge.ravel(), cot.ravel(), minlength=len(counts)) < -DELAUNAY_TOL
+    check = on_boundary | (kept[edge] & (counts[edge] == 2))
+    f, l, _, _ = flip_to_delaunay(double_faces, double_lengths, len(fold), edge_ids=double_edges,
+                                  check=np.concatenate([check, check]))
+    return Mesh(mesh.vertices[fold], f, face_lengths=l), fold
