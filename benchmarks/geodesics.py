@@ -21,8 +21,15 @@ reset through /proc/self/clear_refs); mean relative error against exact polyhedr
 (pygeodesic, meshes up to ``--exact-limit`` vertices), averaged over the first
 ``--error-sources`` sources, and, on icospheres, against great-circle distances.
 
+With ``--others`` (accuracy only, written to ``geodesics_others.json``): every other mesh of
+the shared data that exact geodesics accept (manifold, no pinch vertex), from vertex n/3 and
+2n/3 and, on meshes with boundary, from two boundary vertices (the first and the middle one
+of ``Mesh.boundary_vertices``; on holes_horse_shape_1 also vertex 10), for specgeo at its
+defaults (``boundary="average"``), specgeo with ``boundary="neumann"`` and potpourri3d.
+
     python benchmarks/geodesics.py --quick                       # icospheres 3-4 + FAUST
-    python benchmarks/geodesics.py --sizes 5,6 --data            # the tables of docs/filters.md
+    python benchmarks/geodesics.py --sizes 6 --data              # docs/accuracy.md, geodesics
+    python benchmarks/geodesics.py --others                      # the other shared meshes
 """
 
 from __future__ import annotations
@@ -37,7 +44,8 @@ from pathlib import Path
 import numpy as np
 
 from specgeo.datasets import icosphere
-from specgeo.distances import HeatGeodesicSolver, exact_geodesic
+from specgeo.distances import ExactGeodesics, HeatGeodesicSolver, exact_geodesic
+from specgeo.errors import MeshError
 from specgeo.mesh import Mesh, read_mesh, repair
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
@@ -117,6 +125,53 @@ def big_non_delaunay():
     return Mesh(v + 0.15 * cat.mean_edge_length / 2 * rng.standard_normal(v.shape), f)
 
 
+OTHERS = ("selfsymm/*.off", "pyfm_cat_lion/*.off", "shrec16_partial/cuts/*.off",
+          "shrec16_partial/holes/*.off", "lapy/*.off")
+
+
+def other_sources(path, mesh):
+    """The sources of ``--others`` (see the module docstring), boundary ones flagged."""
+    n, bnd = mesh.n_vertices, mesh.boundary_vertices
+    out = [(n // 3, False), (2 * n // 3, False)]
+    if len(bnd):
+        out += [(int(bnd[0]), True), (int(bnd[len(bnd) // 2]), True)]
+    if path.name == "holes_horse_shape_1.off":
+        out.append((10, True))
+    return out
+
+
+def bench_others():
+    """Rows of ``--others``: mean relative error against exact geodesics per source."""
+    import potpourri3d as pp3d
+
+    rows = []
+    for pattern in OTHERS:
+        for path in sorted(DATA.glob(pattern)):
+            mesh = read_mesh(path)
+            try:
+                exact_solver = ExactGeodesics(mesh)
+            except MeshError as exc:          # non-manifold or pinched: no exact reference
+                print(f"skipped {path.name}: {exc}")
+                continue
+            solvers = {"specgeo": HeatGeodesicSolver(mesh),
+                       "specgeo-neumann": HeatGeodesicSolver(mesh, boundary="neumann"),
+                       "pp3d": pp3d.MeshHeatMethodDistanceSolver(
+                           mesh.vertices, mesh.faces).compute_distance}
+            for src, on_boundary in other_sources(path, mesh):
+                exact = exact_solver(src)
+                row = {"mesh": f"{path.parent.name}/{path.stem}", "n": mesh.n_vertices,
+                       "boundary_loops": len(mesh.boundary_loops), "source": src,
+                       "boundary_source": on_boundary}
+                row.update({k: mean_relative_error(np.asarray(f(src)), exact)
+                            for k, f in solvers.items()})
+                rows.append(row)
+                print(f"| {row['mesh']} | {row['n']} | {row['boundary_loops']} | {src}"
+                      f"{' (b)' if on_boundary else ''} | {100 * row['specgeo']:.2f} % | "
+                      f"{100 * row['specgeo-neumann']:.2f} % | {100 * row['pp3d']:.2f} % | "
+                      f"{row['specgeo'] / row['pp3d']:.3f} |", flush=True)
+    return rows
+
+
 def _status_kb(field: str) -> int:
     for line in Path("/proc/self/status").read_text().splitlines():
         if line.startswith(field + ":"):
@@ -182,8 +237,20 @@ def main():
                     help="sources averaged for the error against exact geodesics")
     ap.add_argument("--no-copies", action="store_true", help="skip the hard copies")
     ap.add_argument("--quick", action="store_true", help="icospheres 3,4 and FAUST only")
-    ap.add_argument("--out", default=str(Path(__file__).with_name("geodesics_results.json")))
+    ap.add_argument("--others", action="store_true",
+                    help="accuracy on the other shared meshes only (geodesics_others.json)")
+    ap.add_argument("--out", default=None, help="result file (default: beside this script)")
     args = ap.parse_args()
+    machine = {"python": platform.python_version(), "processor": platform.processor(),
+               "cpus": __import__("os").cpu_count()}
+    if args.others:
+        print("| mesh | n | boundary loops | source | specgeo | specgeo neumann | pp3d | ratio |")
+        print("| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: |")
+        out = Path(args.out or Path(__file__).with_name("geodesics_others.json"))
+        out.write_text(json.dumps({"machine": machine, "rows": bench_others()}, indent=1))
+        print(f"written {out}")
+        return
+    args.out = args.out or str(Path(__file__).with_name("geodesics_results.json"))
     sizes = [3, 4] if args.quick else [int(s) for s in args.sizes.split(",")]
     meshes = [(f"icosphere({s})", lambda s=s: icosphere(s), True) for s in sizes]
     if args.data or args.quick:
@@ -204,9 +271,7 @@ def main():
         mesh = load()
         rows += bench_mesh(name, mesh, args.repeats, args.exact_limit, analytic,
                            1 if mesh.n_vertices > 20000 else args.error_sources)
-    out = {"machine": {"python": platform.python_version(), "processor": platform.processor(),
-                       "cpus": __import__("os").cpu_count()},
-           "args": vars(args), "rows": rows}
+    out = {"machine": machine, "args": vars(args), "rows": rows}
     Path(args.out).write_text(json.dumps(out, indent=1))
     print(f"written {args.out}")
 

@@ -3,7 +3,8 @@ by stage, next to potpourri3d's whole precompute (``MeshHeatMethodDistanceSolver
 its defaults), at >= 40k vertices.
 
 The stages are the constructor's own steps, timed one by one in the order it runs them
-(intrinsic Delaunay flips, cotangent operator, gradient and divergence matrices, the grounded
+(intrinsic Delaunay flips — of the double on a mesh with boundary —, cotangent operator
+(folded from the double: with its gradient), gradient and divergence matrices, the grounded
 Poisson factorization, the heat-time check, the heat-step factorization, the capacitance
 matrix of ``boundary="average"``); "total" is one call of the constructor.  All timings are
 medians of ``--repeats`` rounds, each round running specgeo's stages, specgeo's constructor and
@@ -29,10 +30,10 @@ from specgeo.datasets import icosphere
 from specgeo.distances import HeatGeodesicSolver
 from specgeo.distances._solvers import GroundedLaplacian
 from specgeo.distances.heat_geodesic import (
-    CAPACITANCE_MAX, _Capacitance, _usable_times, face_gradient,
+    CAPACITANCE_MAX, _Capacitance, _folded, _usable_times, face_gradient,
 )
 from specgeo.linalg import factorize
-from specgeo.mesh import intrinsic_delaunay
+from specgeo.mesh import delaunay_double, intrinsic_delaunay
 from specgeo.operators.cotangent import cotan_laplacian
 
 try:
@@ -56,16 +57,23 @@ def stage_times(mesh) -> dict:
         out[name] = tic() - t0
         return value
 
-    idt = timed("intrinsic Delaunay", lambda: intrinsic_delaunay(mesh, warn=False))
-    op = timed("cotan operator", lambda: cotan_laplacian(idt, mass="lumped"))
-    timed("gradient + divergence", lambda: face_gradient(idt).T.multiply(
-        np.repeat(idt.face_areas, 2)).tocsr())
+    boundary = mesh.boundary_vertices
+    if len(boundary):      # the double, its folded operator and gradient (one helper)
+        idt, fold = timed("intrinsic Delaunay", lambda: delaunay_double(mesh))
+        op, grad, areas = timed("cotan operator",
+                                lambda: _folded(idt, fold, mesh.n_vertices, "lumped"))
+        timed("gradient + divergence", lambda: grad.T.multiply(np.repeat(areas, 2)).tocsr())
+    else:
+        idt = timed("intrinsic Delaunay", lambda: intrinsic_delaunay(mesh, warn=False))
+        op = timed("cotan operator", lambda: cotan_laplacian(idt, mass="lumped"))
+        timed("gradient + divergence", lambda: face_gradient(idt).T.multiply(
+            np.repeat(idt.face_areas, 2)).tocsr())
     poisson = timed("Poisson factorization", lambda: GroundedLaplacian(op))
     timed("heat-time check", lambda: _usable_times(op, poisson))
     t = idt.mean_edge_length ** 2
     free = ~op.constrained
     interior = free.copy()
-    interior[idt.boundary_vertices] = False
+    interior[boundary] = False
     heat = (op.mass + t * op.stiffness).tocsr()
     v = np.flatnonzero(free)
     fac = timed("heat factorization", lambda: factorize(heat[v][:, v].tocsc(), spd=True))

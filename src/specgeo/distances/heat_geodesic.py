@@ -302,19 +302,37 @@ class HeatGeodesicSolver:
 
 def _folded(double: Mesh, fold: np.ndarray, n: int, mass: str):
     """The cotangent :class:`Operator`, the gradient and the face areas of a mesh on its
-    intrinsic Delaunay double (:func:`~specgeo.mesh.intrinsic.delaunay_double`), for the
-    functions of the mesh (mirror-symmetric on the double): with the copy matrix ``P``,
-    ``½ Pᵀ L P``, ``½ Pᵀ B P``, ``G P`` and half the double's face areas (each point of the
-    surface is covered twice), so that ``Gᵀ diag(A) G`` is still the stiffness."""
+    intrinsic Delaunay double (:func:`~specgeo.mesh.delaunay_double`), for the functions of
+    the mesh (mirror-symmetric on the double): with the copy matrix ``P``, ``½ Pᵀ L P``,
+    ``½ Pᵀ B P``, ``G P`` and half the double's face areas (each point of the surface is
+    covered twice), so that ``Gᵀ diag(A) G`` is still the stiffness.  A face whose mirror
+    image is face ``f + m`` (all faces far from the boundary, whose flips were the same on
+    both sheets) enters once with its full weight instead of twice with half of it, so that
+    the operator costs what the mesh's own does."""
+    m = double.n_faces // 2
+    faces, lengths = double.faces, double.face_lengths
+    back = [0, 2, 1]
+    mirrored = ((faces[m:] == (faces[:m][:, back] + n) % (2 * n)).all(axis=1)
+                & np.isclose(lengths[m:], lengths[:m][:, back], rtol=1e-12, atol=0).all(axis=1))
+    parts = [(np.flatnonzero(mirrored), 1.0),
+             (np.concatenate([np.flatnonzero(~mirrored), m + np.flatnonzero(~mirrored)]), 0.5)]
+    parts = [(f, w) for f, w in parts if len(f)]
     copy = sp.csr_matrix((np.ones(len(fold)), (np.arange(len(fold)), fold)),
                          shape=(len(fold), n))
-    op = cotan_laplacian(double, mass=mass)
-    stiffness = (0.5 * (copy.T @ op.stiffness @ copy)).tocsr()
-    mass_matrix = (0.5 * (copy.T @ op.mass @ copy)).tocsr()
+    stiffness = mass_matrix = 0
+    grads, areas = [], []
+    for f, w in parts:
+        piece = Mesh(double.vertices, faces[f], face_lengths=lengths[f])
+        op = cotan_laplacian(piece, mass=mass)
+        stiffness = stiffness + w * (copy.T @ op.stiffness @ copy)
+        mass_matrix = mass_matrix + w * (copy.T @ op.mass @ copy)
+        grads.append(face_gradient(piece) @ copy)
+        areas.append(w * piece.face_areas)
+    stiffness, mass_matrix = sp.csr_matrix(stiffness), sp.csr_matrix(mass_matrix)
     constrained = np.asarray(mass_matrix.sum(axis=1)).ravel() <= 0
     folded = Operator(stiffness, mass_matrix, "cotan", mass, "neumann", constrained,
                       {"intrinsic": "double"})
-    return folded, (face_gradient(double) @ copy).tocsr(), 0.5 * double.face_areas
+    return folded, sp.vstack(grads).tocsr(), np.concatenate(areas)
 
 
 def _usable_times(op: Operator, poisson: GroundedLaplacian, iterations: int = 3):
