@@ -25,7 +25,8 @@ With ``--others`` (accuracy only, written to ``geodesics_others.json``): every o
 the shared data that exact geodesics accept (manifold, no pinch vertex), from vertex n/3 and
 2n/3 and, on meshes with boundary, from two boundary vertices (the first and the middle one
 of ``Mesh.boundary_vertices``; on holes_horse_shape_1 also vertex 10), for specgeo at its
-defaults (``boundary="average"``), specgeo with ``boundary="neumann"`` and potpourri3d.
+defaults (``boundary="average"``), specgeo with ``boundary="neumann"`` and potpourri3d; then
+the same for the hard copies of three open meshes (``OPEN_COPIES``).
 
     python benchmarks/geodesics.py --quick                       # icospheres 3-4 + FAUST
     python benchmarks/geodesics.py --sizes 6 --data              # docs/accuracy.md, geodesics
@@ -127,17 +128,29 @@ def big_non_delaunay():
 
 OTHERS = ("selfsymm/*.off", "pyfm_cat_lion/*.off", "shrec16_partial/cuts/*.off",
           "shrec16_partial/holes/*.off", "lapy/*.off")
+#: open meshes whose hard copies (``hard_copies``) ``--others`` measures too
+OPEN_COPIES = ("alien.off", "holes_horse_shape_1.off", "cuts_centaur_shape_1.off")
 
 
-def other_sources(path, mesh):
+def other_sources(name, mesh):
     """The sources of ``--others`` (see the module docstring), boundary ones flagged."""
     n, bnd = mesh.n_vertices, mesh.boundary_vertices
-    out = [(n // 3, False), (2 * n // 3, False)]
+    out = [n // 3, 2 * n // 3]
     if len(bnd):
-        out += [(int(bnd[0]), True), (int(bnd[len(bnd) // 2]), True)]
-    if path.name == "holes_horse_shape_1.off":
-        out.append((10, True))
-    return out
+        out += [int(bnd[0]), int(bnd[len(bnd) // 2])]
+    if name == "holes/holes_horse_shape_1":
+        out.append(10)
+    return [(s, bool(np.isin(s, bnd))) for s in out]
+
+
+def other_meshes():
+    """(name, mesh) of ``--others``: the meshes, then hard copies of the open ones."""
+    paths = [path for pattern in OTHERS for path in sorted(DATA.glob(pattern))]
+    for path in paths:
+        yield f"{path.parent.name}/{path.stem}", read_mesh(path)
+    for path in paths:
+        if path.name in OPEN_COPIES:
+            yield from hard_copies(f"{path.parent.name}/{path.stem}", read_mesh(path))
 
 
 def bench_others():
@@ -145,30 +158,28 @@ def bench_others():
     import potpourri3d as pp3d
 
     rows = []
-    for pattern in OTHERS:
-        for path in sorted(DATA.glob(pattern)):
-            mesh = read_mesh(path)
-            try:
-                exact_solver = ExactGeodesics(mesh)
-            except MeshError as exc:          # non-manifold or pinched: no exact reference
-                print(f"skipped {path.name}: {exc}")
-                continue
-            solvers = {"specgeo": HeatGeodesicSolver(mesh),
-                       "specgeo-neumann": HeatGeodesicSolver(mesh, boundary="neumann"),
-                       "pp3d": pp3d.MeshHeatMethodDistanceSolver(
-                           mesh.vertices, mesh.faces).compute_distance}
-            for src, on_boundary in other_sources(path, mesh):
-                exact = exact_solver(src)
-                row = {"mesh": f"{path.parent.name}/{path.stem}", "n": mesh.n_vertices,
-                       "boundary_loops": len(mesh.boundary_loops), "source": src,
-                       "boundary_source": on_boundary}
-                row.update({k: mean_relative_error(np.asarray(f(src)), exact)
-                            for k, f in solvers.items()})
-                rows.append(row)
-                print(f"| {row['mesh']} | {row['n']} | {row['boundary_loops']} | {src}"
-                      f"{' (b)' if on_boundary else ''} | {100 * row['specgeo']:.2f} % | "
-                      f"{100 * row['specgeo-neumann']:.2f} % | {100 * row['pp3d']:.2f} % | "
-                      f"{row['specgeo'] / row['pp3d']:.3f} |", flush=True)
+    for name, mesh in other_meshes():
+        try:
+            exact_solver = ExactGeodesics(mesh)
+        except MeshError as exc:          # non-manifold or pinched: no exact reference
+            print(f"skipped {name}: {exc}")
+            continue
+        solvers = {"specgeo": HeatGeodesicSolver(mesh),
+                   "specgeo-neumann": HeatGeodesicSolver(mesh, boundary="neumann"),
+                   "pp3d": pp3d.MeshHeatMethodDistanceSolver(
+                       mesh.vertices, mesh.faces).compute_distance}
+        for src, on_boundary in other_sources(name, mesh):
+            exact = exact_solver(src)
+            row = {"mesh": name, "n": mesh.n_vertices,
+                   "boundary_loops": len(mesh.boundary_loops), "source": src,
+                   "boundary_source": on_boundary}
+            row.update({k: mean_relative_error(np.asarray(f(src)), exact)
+                        for k, f in solvers.items()})
+            rows.append(row)
+            print(f"| {row['mesh']} | {row['n']} | {row['boundary_loops']} | {src}"
+                  f"{' (b)' if on_boundary else ''} | {100 * row['specgeo']:.2f} % | "
+                  f"{100 * row['specgeo-neumann']:.2f} % | {100 * row['pp3d']:.2f} % | "
+                  f"{row['specgeo'] / row['pp3d']:.3f} |", flush=True)
     return rows
 
 

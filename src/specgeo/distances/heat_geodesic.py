@@ -25,7 +25,7 @@ cover of Sharp & Crane 2020 on which potpourri3d's robust heat method runs), so 
 boundary edges flip too; the operators are folded back onto the mesh's vertices.  A boundary
 edge facing an obtuse angle otherwise keeps a negative cotangent weight (measured on the
 shrec16 holes_horse_1 mesh from boundary vertex 10: 2.67 % mean relative error unflipped,
-1.57 % on the double, potpourri3d 1.63 %; docs/accuracy.md).
+1.63 % on the double, as potpourri3d; docs/accuracy.md §4).
 
 ``t = m h²`` with h the mean edge length of the triangulation used (the intrinsic Delaunay
 one by default, or its double, whose interior edges count twice and boundary edges once, as
