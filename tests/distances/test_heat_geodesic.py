@@ -232,11 +232,13 @@ def test_bad_arguments():
         solver(10 ** 6)
     with pytest.raises(ValueError, match="vertex indices"):
         solver([])
-    # m = t / h² with h the mean edge length of the triangulation used (here the intrinsic
-    # double of the open square, whose boundary edges count once and interior edges twice)
+    # m = t / h² with h the mean edge length of the triangulation used, here the intrinsic
+    # double of the open square (closed: the mean of its face sides; boundary edges count
+    # once and interior edges twice, as in potpourri3d's tufted cover)
     fixed = HeatGeodesicSolver(mesh, t=0.5)
-    assert fixed.m == pytest.approx(0.5 / fixed.mesh.mean_edge_length ** 2)
-    assert fixed.mesh.mean_edge_length == pytest.approx(mesh.mean_edge_length, rel=0.05)
+    h = np.sqrt(fixed.mesh.squared_edge_lengths).mean()
+    assert fixed.m == pytest.approx(0.5 / h ** 2)
+    assert h == pytest.approx(mesh.mean_edge_length, rel=0.05)
 
 
 @pytest.fixture(scope="module")

@@ -193,7 +193,10 @@ class HeatGeodesicSolver:
             self.mesh = intrinsic_delaunay(mesh, warn=False) if intrinsic else mesh
             self.op = cotan_laplacian(self.mesh, mass=mass)
             self._grad, areas = face_gradient(self.mesh), self.mesh.face_areas
-        h2 = self.mesh.mean_edge_length ** 2
+        # on the closed double every edge has two sides: its mean edge length is the mean of
+        # the face sides (no edge index of the 2n-vertex double needed)
+        h2 = (self.mesh.mean_edge_length if self.fold is None else
+              float(np.sqrt(self.mesh.squared_edge_lengths).mean())) ** 2
         self.t = float(m * h2 if t is None else t)
         self.m = self.t / h2
         heat_op = heat_op or self.op

@@ -129,6 +129,8 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     faces, face_lengths : the flipped triangulation, same number of faces, same vertices
     n_flips : int, number of flips done
     n_kept : int, interior manifold edges left non-Delaunay (their flip would duplicate an edge)
+    edge_ids : (m, 3) int, only when ``edge_ids`` is given: the edges of the flipped faces, a
+        flipped edge keeping its id
     """
     F = np.array(faces, dtype=np.int64)
     L = np.array(face_lengths, dtype=np.float64)
@@ -141,8 +143,8 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
         key_he = np.minimum(tail, head) * n + np.maximum(tail, head)
         key, edge_of, counts = np.unique(key_he, return_inverse=True, return_counts=True)
     else:
-        _, edge_of, counts = np.unique(np.asarray(edge_ids, np.int64).ravel(),
-                                       return_inverse=True, return_counts=True)
+        given, edge_of, counts = np.unique(np.asarray(edge_ids, np.int64).ravel(),
+                                           return_inverse=True, return_counts=True)
     edge_of = edge_of.ravel()
     E = len(counts)
     FE = edge_of.reshape(m, 3)                                 # edge id opposite each corner
@@ -236,7 +238,10 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     sa, sb = slots[allc, 0], slots[allc, 1]
     f, k, g, j = sa // 3, sa % 3, sb // 3, sb % 3
     cs = _cot(L[f], _areas(L[f]), k) + _cot(L[g], _areas(L[g]), j)
-    return F, L, n_flips, int((cs < -DELAUNAY_TOL).sum())
+    n_kept = int((cs < -DELAUNAY_TOL).sum())
+    if simplicial:
+        return F, L, n_flips, n_kept
+    return F, L, n_flips, n_kept, given[FE]
 
 
 def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool = True) -> Mesh:
@@ -330,24 +335,64 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     MeshError
         the mesh has no usable metric (see :func:`check_metric`).
     """
-    # flipping the mesh first leaves only the flips at the boundary to the (twice as large)
-    # double, which reaches the same Delaunay triangulation (Fisher et al. 2007, Thm. 2)
+    # flipping the mesh first leaves only the flips at the boundary to the double, which
+    # reaches the same Delaunay triangulation (Fisher et al. 2007, Thm. 2)
     flat = intrinsic_delaunay(mesh, mollify_factor, warn=False)
     lengths = np.sqrt(flat.squared_edge_lengths)
     n, m, faces = flat.n_vertices, flat.n_faces, flat.faces
     _, inverse, counts = flat._edge_index
     edge = inverse.reshape(3, m).T                       # edge opposite each corner
     on_boundary = counts[edge] == 1
-    fold = np.concatenate([np.arange(n), np.arange(n)])
+    cot = _cot(np.repeat(lengths, 3, axis=0), np.repeat(_areas(lengths), 3),
+               np.tile([0, 1, 2], m)).reshape(m, 3)
+    cot_sum = np.bincount(edge.ravel(), cot.ravel(), minlength=len(counts))
+    # to check: the boundary edges and the edges the simplicial flips had to keep
+    check = on_boundary | ((cot_sum[edge] < -DELAUNAY_TOL) & (counts[edge] == 2))
     back = [0, 2, 1]                                     # reversed corner order
     double_faces = np.concatenate([faces, n + faces[:, back]])
     double_lengths = np.concatenate([lengths, lengths[:, back]])
-    double_edges = np.concatenate([edge, np.where(on_boundary, edge, edge + len(counts))[:, back]])
-    # to check: the boundary edges and the edges the simplicial flips had to keep
-    cot = _cot(np.repeat(lengths, 3, axis=0), np.repeat(_areas(lengths), 3),
-               np.tile([0, 1, 2], m)).reshape(m, 3)
-    kept = np.bincount(edge.ravel(), cot.ravel(), minlength=len(counts)) < -DELAUNAY_TOL
-    check = on_boundary | (kept[edge] & (counts[edge] == 2))
-    f, l, _, _ = flip_to_delaunay(double_faces, double_lengths, len(fold), edge_ids=double_edges,
-                                  check=np.concatenate([check, check]))
-    return Mesh(mesh.vertices[fold], f, face_lengths=l), fold
+    near = np.zeros(n, bool)
+    near[faces[check.any(axis=1)]] = True
+    rings = 2
+    while near.any():
+        for _ in range(rings):                           # grow the region by `rings` rings
+            near[faces[near[faces].any(axis=1)]] = True
+        region = np.flatnonzero(near[faces].any(axis=1))
+        flipped = _flip_double_region(n, faces, lengths, edge, counts, region, check, cot,
+                                      cot_sum)
+        if flipped is not None:
+            double_faces[region], double_faces[m + region] = flipped[0]
+            double_lengths[region], double_lengths[m + region] = flipped[1]
+            break
+        rings *= 2
+    fold = np.concatenate([np.arange(n), np.arange(n)])
+    return Mesh(mesh.vertices[fold], double_faces, face_lengths=double_lengths), fold
+
+
+def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot_sum):
+    """Flip the double of the faces ``region`` (both sheets) to Delaunay, its border edges
+    (one face in the region) held fixed; ``None`` if a border edge ends non-Delaunay (the
+    flips reached the border: retry with a larger region), else ``(front, back)`` faces and
+    lengths of the region.  ``n`` vertices; ``cot`` (m, 3) and ``cot_sum`` (per edge) are the
+    mesh's."""
+    E, back = len(counts), [0, 2, 1]
+    e = edge[region]
+    inside = np.bincount(e.ravel(), minlength=E)[e]
+    border = (inside == 1) & (counts[e] == 2)
+    front_ids = np.where(border, e + 2 * E, e)
+    back_ids = np.where(border, e + 3 * E, np.where(counts[e] == 1, e, e + E))
+    r = len(region)
+    F, L, _, _, ids = flip_to_delaunay(
+        np.concatenate([faces[region], n + faces[region][:, back]]),
+        np.concatenate([lengths[region], lengths[region][:, back]]), 2 * n,
+        edge_ids=np.concatenate([front_ids, back_ids[:, back]]),
+        check=np.concatenate([check[region], check[region][:, back]]))
+    # a border edge's sum: the outside corner's cotangent (unchanged) + the new inside one
+    now = _cot(np.repeat(L, 3, axis=0), np.repeat(_areas(L), 3),
+               np.tile([0, 1, 2], 2 * r)).reshape(2 * r, 3)
+    on_border = ids >= 2 * E
+    e_b = ids[on_border] % E
+    outside = cot_sum - np.bincount(e.ravel(), cot[region].ravel(), minlength=E)
+    if (outside[e_b] + now[on_border] < -DELAUNAY_TOL).any():
+        return None
+    return (F[:r], F[r:]), (L[:r], L[r:])
