@@ -211,6 +211,34 @@ def test_intrinsic_operator_improves_the_spectrum_of_a_flipped_sphere():
     assert fixed < 1.1 * ref
 
 
+def _folded_matrices(mesh):
+    double, fold = delaunay_double(mesh)
+    n = mesh.n_vertices
+    op = cotan_laplacian(double, mass="lumped")
+    copy = sp.csr_matrix((np.ones(2 * n), (np.arange(2 * n), fold)), shape=(2 * n, n))
+    return 0.5 * (copy.T @ op.stiffness @ copy), 0.5 * (copy.T @ op.mass @ copy)
+
+
+def test_double_region_grows_until_its_border_is_delaunay(monkeypatch):
+    """With no ring around the edges to check, the first region's flips reach its border
+    (measured on this patch: a 52-face region fails, the regrown 166-face one holds); the
+    result is the same triangulation as with the default region (operators equal to
+    rounding, measured 0)."""
+    import specgeo.mesh.intrinsic as intrinsic
+
+    mesh = irregular_patch(400)
+    L_ref, M_ref = _folded_matrices(mesh)
+    calls = []
+    original = intrinsic._flip_double_region
+    monkeypatch.setattr(intrinsic, "REGION_RINGS", 0)
+    monkeypatch.setattr(intrinsic, "_flip_double_region",
+                        lambda *a: calls.append(original(*a)) or calls[-1])
+    L, M = _folded_matrices(mesh)
+    assert len(calls) >= 2 and calls[0] is None and calls[-1] is not None
+    assert abs(L - L_ref).max() <= 1e-12 * abs(L_ref).max()
+    assert abs(M - M_ref).max() <= 1e-12 * abs(M_ref).max()
+
+
 def test_double_flips_the_boundary_edges_and_is_the_tufted_laplacian():
     """A random-point patch whose boundary is the 4 corners of the square: its boundary
     edges face angles near π, which :func:`intrinsic_delaunay` cannot flip (weights < −1).

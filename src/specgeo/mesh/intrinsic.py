@@ -44,6 +44,9 @@ from .core import Mesh
 #: are dimensionless; the tolerance keeps co-circular quads, e.g. of a regular grid, as they are)
 DELAUNAY_TOL = 1e-10
 
+#: rings of faces around the edges to check that :func:`delaunay_double` flips first
+REGION_RINGS = 2
+
 _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
@@ -305,15 +308,19 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     boundary too.  This is the tufted cover of Sharp & Crane ("A Laplacian for nonmanifold
     triangle meshes", SGP 2020) of a manifold mesh, on which geometry-central's (and
     potpourri3d's) robust heat method runs: a flipped boundary edge joins a vertex to its
-    mirror image.  The mesh is flipped first (:func:`intrinsic_delaunay`), then the double
-    from its boundary edges and the edges that flip had to keep, with the edges given by
-    their sides (``edge_ids`` of :func:`flip_to_delaunay`), so that two edges may join the
-    same vertices.  Every vertex has its own mirror copy, and the flips take a face's
-    vertices from one side of the quad, so a face may hold a vertex on one sheet and its
-    neighbour's copy on the other: only ``fold`` of the faces is meaningful, and only
-    per-face quantities (areas, gradients, the folded matrices) of the double.  Kept: a flip
-    that would repeat a vertex in a face (a self-loop of the tufted cover, at a vertex of
-    degree 2), non-manifold and inconsistently oriented edges.
+    mirror image.  The mesh is flipped first (:func:`intrinsic_delaunay`); then only a region
+    of the double is flipped: the faces within two rings of the boundary edges and of the
+    edges that flip had to keep, with the edges given by their sides (``edge_ids`` of
+    :func:`flip_to_delaunay`, so that two edges may join the same vertices) and the region's
+    border held fixed; the region grows (by 2, 5, 11 … rings) until its border edges are
+    Delaunay too, so the result is the flip algorithm's on the whole double.  Every vertex
+    has its own mirror copy, and the flips take a face's vertices from one side of the quad,
+    so a face may hold a vertex on one sheet and its neighbour's copy on the other: only
+    ``fold`` of the faces is meaningful, and only per-face quantities (areas, gradients, the
+    folded matrices) of the double.  Kept: a flip that would repeat a vertex in a face (a
+    self-loop of the tufted cover, at a vertex left with degree 2 by an earlier flip; 6 edges
+    of 240 000 on the 40k-vertex jittered cat of benchmarks/geodesics.py), non-manifold and
+    inconsistently oriented edges.
 
     Parameters
     ----------
@@ -353,7 +360,7 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     double_lengths = np.concatenate([lengths, lengths[:, back]])
     near = np.zeros(n, bool)
     near[faces[check.any(axis=1)]] = True
-    rings = 2
+    rings = REGION_RINGS
     while near.any():
         for _ in range(rings):                           # grow the region by `rings` rings
             near[faces[near[faces].any(axis=1)]] = True
@@ -364,7 +371,7 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
             double_faces[region], double_faces[m + region] = flipped[0]
             double_lengths[region], double_lengths[m + region] = flipped[1]
             break
-        rings *= 2
+        rings = 2 * rings + 1
     fold = np.concatenate([np.arange(n), np.arange(n)])
     return Mesh(mesh.vertices[fold], double_faces, face_lengths=double_lengths), fold
 
