@@ -309,33 +309,39 @@ def _folded(double: Mesh, fold: np.ndarray, n: int, mass: str):
     the mesh (mirror-symmetric on the double): with the copy matrix ``P``, ``½ Pᵀ L P``,
     ``½ Pᵀ B P``, ``G P`` and half the double's face areas (each point of the surface is
     covered twice), so that ``Gᵀ diag(A) G`` is still the stiffness.  A face whose mirror
-    image is face ``f + m`` (all faces far from the boundary, whose flips were the same on
-    both sheets) enters once with its full weight instead of twice with half of it, so that
-    the operator costs what the mesh's own does."""
+    image is face ``f + m`` (all faces away from the boundary, whose flips were the same on
+    both sheets) enters once, on the mesh's own vertices, with its full weight instead of
+    twice with half of it, so that the operator costs about what the mesh's own does."""
     m = double.n_faces // 2
     faces, lengths = double.faces, double.face_lengths
     back = [0, 2, 1]
-    mirrored = ((faces[m:] == (faces[:m][:, back] + n) % (2 * n)).all(axis=1)
-                & np.isclose(lengths[m:], lengths[:m][:, back], rtol=1e-12, atol=0).all(axis=1))
-    parts = [(np.flatnonzero(mirrored), 1.0),
-             (np.concatenate([np.flatnonzero(~mirrored), m + np.flatnonzero(~mirrored)]), 0.5)]
-    parts = [(f, w) for f, w in parts if len(f)]
+    folded = fold[faces[:m]]
+    once = (((faces[m:] == (faces[:m][:, back] + n) % (2 * n)).all(axis=1))
+            & np.isclose(lengths[m:], lengths[:m][:, back], rtol=1e-12, atol=0).all(axis=1)
+            & (folded[:, 0] != folded[:, 1]) & (folded[:, 1] != folded[:, 2])
+            & (folded[:, 2] != folded[:, 0]))
+    twice = np.concatenate([np.flatnonzero(~once), m + np.flatnonzero(~once)])
     copy = sp.csr_matrix((np.ones(len(fold)), (np.arange(len(fold)), fold)),
                          shape=(len(fold), n))
+    identity = sp.identity(n, format="csr")
+    pieces = [(Mesh(double.vertices[:n], folded[once], face_lengths=lengths[:m][once]),
+               1.0, identity),
+              (Mesh(double.vertices, faces[twice], face_lengths=lengths[twice]), 0.5, copy)]
     stiffness = mass_matrix = 0
     grads, areas = [], []
-    for f, w in parts:
-        piece = Mesh(double.vertices, faces[f], face_lengths=lengths[f])
+    for piece, w, to_mesh in pieces:
+        if piece.n_faces == 0:
+            continue
         op = cotan_laplacian(piece, mass=mass)
-        stiffness = stiffness + w * (copy.T @ op.stiffness @ copy)
-        mass_matrix = mass_matrix + w * (copy.T @ op.mass @ copy)
-        grads.append(face_gradient(piece) @ copy)
+        stiffness = stiffness + w * (to_mesh.T @ op.stiffness @ to_mesh)
+        mass_matrix = mass_matrix + w * (to_mesh.T @ op.mass @ to_mesh)
+        grads.append(face_gradient(piece) @ to_mesh)
         areas.append(w * piece.face_areas)
     stiffness, mass_matrix = sp.csr_matrix(stiffness), sp.csr_matrix(mass_matrix)
     constrained = np.asarray(mass_matrix.sum(axis=1)).ravel() <= 0
-    folded = Operator(stiffness, mass_matrix, "cotan", mass, "neumann", constrained,
-                      {"intrinsic": "double"})
-    return folded, sp.vstack(grads).tocsr(), np.concatenate(areas)
+    folded_op = Operator(stiffness, mass_matrix, "cotan", mass, "neumann", constrained,
+                         {"intrinsic": "double"})
+    return folded_op, sp.vstack(grads).tocsr(), np.concatenate(areas)
 
 
 def _usable_times(op: Operator, poisson: GroundedLaplacian, iterations: int = 3):
