@@ -265,3 +265,38 @@ def test_double_flips_the_boundary_edges_and_is_the_tufted_laplacian():
                                                    np.asarray(mesh.faces))
     assert abs(folded_L - ref_L).max() <= 1e-12 * abs(ref_L).max()
     assert abs(folded_M - ref_M).max() <= 1e-12 * abs(ref_M).max()
+
+
+def test_double_keeps_non_manifold_and_inconsistent_edges(planar):
+    """A randomly flipped planar triangulation with one face reversed (its three edges run
+    the same way on both sides; one of them is far from Delaunay, so the flips would take
+    it if allowed) and a fourth face on one of its edges (non-manifold): those edges never
+    flip on the double (both copies of the reversed face keep their vertices and lengths)
+    while others do; the folded operator is still symmetric with zero row sums, and the
+    double covers the area twice."""
+    p, _, bad = planar
+    mesh = Mesh(p, bad)
+    faces = mesh.faces.copy()
+    weight = -cotan_stiffness(mesh).tocsr()                  # (cot α + cot β) / 2 per edge
+    worst = np.asarray(weight[faces[:, [1, 2, 0]].ravel(), faces[:, [2, 0, 1]].ravel()])
+    worst = worst.reshape(-1, 3).min(axis=1)
+    on_boundary = np.isin(faces, mesh.boundary_vertices).any(axis=1)
+    f = int(np.argmin(np.where(on_boundary, np.inf, worst)))  # beside the worst interior edge
+    assert worst[f] < -1
+    faces[f] = faces[f][[0, 2, 1]]
+    apex = len(mesh.vertices)
+    v = np.vstack([mesh.vertices, mesh.vertices[faces[f]].mean(axis=0) + [0, 0, 0.05]])
+    odd = Mesh(v, np.vstack([faces, [[faces[f][1], faces[f][2], apex]]]))
+    double, fold = delaunay_double(odd)
+    m, n = odd.n_faces, odd.n_vertices
+    flat = intrinsic_delaunay(odd, warn=False)               # mollified: these slivers grow
+    kept = np.sort(flat.face_lengths[f])
+    for slot in (f, m + f):
+        assert set(fold[double.faces[slot]]) == set(faces[f])
+        np.testing.assert_allclose(np.sort(double.face_lengths[slot]), kept, rtol=1e-12)
+    assert double.area == pytest.approx(2 * flat.area, rel=1e-12)
+    L, _ = _folded_matrices(odd)
+    assert abs(L - L.T).max() <= 1e-12 * abs(L).max()
+    assert np.abs(L.sum(axis=1)).max() <= 1e-12 * abs(L).max()
+    assert (fold[double.faces] != np.vstack([odd.faces, odd.faces])).any()   # others flipped
+    assert n == apex + 1

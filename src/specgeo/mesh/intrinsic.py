@@ -384,11 +384,17 @@ def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot
     mesh's."""
     E, back = len(counts), [0, 2, 1]
     e = edge[region]
+    r = len(region)
     inside = np.bincount(e.ravel(), minlength=E)[e]
     border = (inside == 1) & (counts[e] == 2)
-    front_ids = np.where(border, e + 2 * E, e)
-    back_ids = np.where(border, e + 3 * E, np.where(counts[e] == 1, e, e + E))
-    r = len(region)
+    # sides that never flip get an id of their own: non-manifold edges, edges between
+    # inconsistently oriented faces (both sides run the same way), and the region's border
+    tail, head = faces[:, _NEXT], faces[:, _PREV]
+    turn = np.bincount(edge.ravel(), np.sign(head - tail).ravel(), minlength=E)
+    fixed = border | (counts[e] > 2) | ((counts[e] == 2) & (turn[e] != 0))
+    own = 2 * E + np.arange(3 * r).reshape(r, 3)
+    front_ids = np.where(fixed, own, e)
+    back_ids = np.where(fixed, own + 3 * r, np.where(counts[e] == 1, e, e + E))
     F, L, _, _, ids = flip_to_delaunay(
         np.concatenate([faces[region], n + faces[region][:, back]]),
         np.concatenate([lengths[region], lengths[region][:, back]]), 2 * n,
@@ -397,8 +403,10 @@ def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot
     # a border edge's sum: the outside corner's cotangent (unchanged) + the new inside one
     now = _cot(np.repeat(L, 3, axis=0), np.repeat(_areas(L), 3),
                np.tile([0, 1, 2], 2 * r)).reshape(2 * r, 3)
-    on_border = ids >= 2 * E
-    e_b = ids[on_border] % E
+    own_ids = ids >= 2 * E
+    on_border = np.zeros_like(own_ids)
+    on_border[own_ids] = np.concatenate([border.ravel(), border.ravel()])[ids[own_ids] - 2 * E]
+    e_b = np.concatenate([e.ravel(), e.ravel()])[ids[on_border] - 2 * E]
     outside = cot_sum - np.bincount(e.ravel(), cot[region].ravel(), minlength=E)
     if (outside[e_b] + now[on_border] < -DELAUNAY_TOL).any():
         return None
