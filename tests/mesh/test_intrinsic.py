@@ -4,13 +4,15 @@ Delaunay meshes (unchanged), and the invariants of a flip (area, unflipped lengt
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from scipy.spatial import Delaunay
 
 from _checks import data
+from _meshes import irregular_patch
 from specgeo.datasets import flat_torus, icosphere
 from specgeo.errors import MeshError, SpecgeoWarning
 from specgeo.mesh import Mesh, intrinsic_delaunay, read_mesh
-from specgeo.mesh.intrinsic import DELAUNAY_TOL
+from specgeo.mesh.intrinsic import DELAUNAY_TOL, delaunay_double
 from specgeo.operators import cotan_laplacian, cotan_stiffness
 
 
@@ -207,3 +209,94 @@ def test_intrinsic_operator_improves_the_spectrum_of_a_flipped_sphere():
     plain, fixed, ref = error(flipped, False), error(flipped, True), error(sphere, False)
     assert plain > 1.5 * ref
     assert fixed < 1.1 * ref
+
+
+def _folded_matrices(mesh):
+    double, fold = delaunay_double(mesh)
+    n = mesh.n_vertices
+    op = cotan_laplacian(double, mass="lumped")
+    copy = sp.csr_matrix((np.ones(2 * n), (np.arange(2 * n), fold)), shape=(2 * n, n))
+    return 0.5 * (copy.T @ op.stiffness @ copy), 0.5 * (copy.T @ op.mass @ copy)
+
+
+def test_double_region_grows_until_its_border_is_delaunay(monkeypatch):
+    """With no ring around the edges to check, the first region's flips reach its border
+    (measured on this patch: a 52-face region fails, the regrown 166-face one holds); the
+    result is the same triangulation as with the default region (operators equal to
+    rounding, measured 0)."""
+    import specgeo.mesh.intrinsic as intrinsic
+
+    mesh = irregular_patch(400)
+    L_ref, M_ref = _folded_matrices(mesh)
+    calls = []
+    original = intrinsic._flip_double_region
+    monkeypatch.setattr(intrinsic, "REGION_RINGS", 0)
+    monkeypatch.setattr(intrinsic, "_flip_double_region",
+                        lambda *a: calls.append(original(*a)) or calls[-1])
+    L, M = _folded_matrices(mesh)
+    assert len(calls) >= 2 and calls[0] is None and calls[-1] is not None
+    assert abs(L - L_ref).max() <= 1e-12 * abs(L_ref).max()
+    assert abs(M - M_ref).max() <= 1e-12 * abs(M_ref).max()
+
+
+def test_double_flips_the_boundary_edges_and_is_the_tufted_laplacian():
+    """A random-point patch whose boundary is the 4 corners of the square: its boundary
+    edges face angles near π, which :func:`intrinsic_delaunay` cannot flip (weights < −1).
+    On the double every edge is Delaunay (the folded weights are non-negative; the double's
+    own vertex pairs mean nothing, its faces mix a vertex and its mirror copy), the double
+    covers the area twice, and the folded operator ½ Pᵀ L P, ½ Pᵀ B P is robust_laplacian's
+    tufted Laplacian and lumped mass (Sharp & Crane 2020) to rounding (measured 1e-14
+    relative)."""
+    robust_laplacian = pytest.importorskip("robust_laplacian")
+    mesh = irregular_patch(400)
+    L_flat = cotan_stiffness(intrinsic_delaunay(mesh)).tocoo()
+    assert L_flat.data[L_flat.row != L_flat.col].max() > 1.0
+    double, fold = delaunay_double(mesh)
+    n = mesh.n_vertices
+    np.testing.assert_array_equal(fold, np.tile(np.arange(n), 2))
+    assert double.area == pytest.approx(2 * mesh.area, rel=1e-12)
+    op = cotan_laplacian(double, mass="lumped")
+    copy = sp.csr_matrix((np.ones(2 * n), (np.arange(2 * n), fold)), shape=(2 * n, n))
+    folded_L = 0.5 * (copy.T @ op.stiffness @ copy)
+    folded_M = 0.5 * (copy.T @ op.mass @ copy)
+    off = folded_L.tocoo()
+    assert off.data[off.row != off.col].max() <= DELAUNAY_TOL
+    ref_L, ref_M = robust_laplacian.mesh_laplacian(np.asarray(mesh.vertices),
+                                                   np.asarray(mesh.faces))
+    assert abs(folded_L - ref_L).max() <= 1e-12 * abs(ref_L).max()
+    assert abs(folded_M - ref_M).max() <= 1e-12 * abs(ref_M).max()
+
+
+def test_double_keeps_non_manifold_and_inconsistent_edges(planar):
+    """A randomly flipped planar triangulation with one face reversed (its three edges run
+    the same way on both sides; one of them is far from Delaunay, so the flips would take
+    it if allowed) and a fourth face on one of its edges (non-manifold): those edges never
+    flip on the double (both copies of the reversed face keep their vertices and lengths)
+    while others do; the folded operator is still symmetric with zero row sums, and the
+    double covers the area twice."""
+    p, _, bad = planar
+    mesh = Mesh(p, bad)
+    faces = mesh.faces.copy()
+    weight = -cotan_stiffness(mesh).tocsr()                  # (cot α + cot β) / 2 per edge
+    worst = np.asarray(weight[faces[:, [1, 2, 0]].ravel(), faces[:, [2, 0, 1]].ravel()])
+    worst = worst.reshape(-1, 3).min(axis=1)
+    on_boundary = np.isin(faces, mesh.boundary_vertices).any(axis=1)
+    f = int(np.argmin(np.where(on_boundary, np.inf, worst)))  # beside the worst interior edge
+    assert worst[f] < -1
+    faces[f] = faces[f][[0, 2, 1]]
+    apex = len(mesh.vertices)
+    v = np.vstack([mesh.vertices, mesh.vertices[faces[f]].mean(axis=0) + [0, 0, 0.05]])
+    odd = Mesh(v, np.vstack([faces, [[faces[f][1], faces[f][2], apex]]]))
+    double, fold = delaunay_double(odd)
+    m, n = odd.n_faces, odd.n_vertices
+    flat = intrinsic_delaunay(odd, warn=False)               # mollified: these slivers grow
+    kept = np.sort(flat.face_lengths[f])
+    for slot in (f, m + f):
+        assert set(fold[double.faces[slot]]) == set(faces[f])
+        np.testing.assert_allclose(np.sort(double.face_lengths[slot]), kept, rtol=1e-12)
+    assert double.area == pytest.approx(2 * flat.area, rel=1e-12)
+    L, _ = _folded_matrices(odd)
+    assert abs(L - L.T).max() <= 1e-12 * abs(L).max()
+    assert np.abs(L.sum(axis=1)).max() <= 1e-12 * abs(L).max()
+    assert (fold[double.faces] != np.vstack([odd.faces, odd.faces])).any()   # others flipped
+    assert n == apex + 1
