@@ -303,9 +303,9 @@ def test_dirichlet_step_by_capacitance_matches_its_own_factorization(monkeypatch
     module = sys.modules[HeatGeodesicSolver.__module__]
     mesh = rectangle(1.0, 0.7, 12)
     monkeypatch.setattr(module, "CAPACITANCE_MAX", 1e9)
-    by_capacitance = HeatGeodesicSolver(mesh)
+    by_capacitance = HeatGeodesicSolver(mesh, boundary="average")
     monkeypatch.setattr(module, "CAPACITANCE_MAX", 0.0)
-    direct = HeatGeodesicSolver(mesh)
+    direct = HeatGeodesicSolver(mesh, boundary="average")
     assert type(by_capacitance._heat[1]) is not type(direct._heat[1])
     for s in (0, mesh.n_vertices // 2, int(mesh.boundary_vertices[3])):
         u, ref = by_capacitance.heat(s), direct.heat(s)

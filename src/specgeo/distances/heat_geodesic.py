@@ -35,9 +35,11 @@ Gershgorin bound of ``B⁻¹L``, ``λ₂`` by three inverse iterations) a
 :class:`~specgeo.errors.SpecgeoWarning` names the usable range, and a query raises
 :class:`~specgeo.errors.HeatTimeError` when the computed heat underflows to zero at vertices
 it must reach, or is constant to rounding (no gradient left).  Boundary conditions of the
-heat step: ``"neumann"``, ``"dirichlet"`` (u = 0 on the boundary) or
-``"average"`` of the two (the paper's recommendation; a source on the boundary then only
-gets its Neumann half).  The two sparse matrices are factorized once by
+heat step: ``"neumann"`` (the default, as potpourri3d: never more than 1.05× its error on
+the 93 open-mesh sources measured in docs/accuracy.md §4), ``"dirichlet"`` (u = 0 on the
+boundary) or ``"average"`` of the two (the paper's recommendation: the lower mean error
+there, but up to 1.30× potpourri3d's on one mesh; a source on the boundary then only gets its
+Neumann half).  The two sparse matrices are factorized once by
 :class:`HeatGeodesicSolver`, so each query costs two triangular solves and two sparse
 products.  Gradients are computed intrinsically, from edge lengths in a 2-D frame per face,
 so a :class:`~specgeo.mesh.Mesh` with ``face_lengths`` works too; ``L = Gᵀ diag(A) G`` is the
@@ -142,7 +144,7 @@ class HeatGeodesicSolver:
     robust : take only the heat step with the tufted intrinsic-Delaunay Laplacian of
         :func:`~specgeo.operators.robust_mesh_laplacian` (Sharp & Crane 2020) built from the
         input mesh (the behaviour before ``intrinsic`` existed; 2.8 % on camel-gallop-03)
-    boundary : ``"average"`` (default), ``"neumann"`` or ``"dirichlet"`` for the heat step;
+    boundary : ``"neumann"`` (default), ``"average"`` or ``"dirichlet"`` for the heat step;
         all three are the same problem on a closed mesh
 
     Attributes
@@ -169,7 +171,7 @@ class HeatGeodesicSolver:
     """
 
     def __init__(self, mesh: Mesh, t: float | None = None, m: float = 1.0,
-                 mass: str = "lumped", boundary: str = "average", robust: bool = False,
+                 mass: str = "lumped", boundary: str = "neumann", robust: bool = False,
                  intrinsic: bool = True):
         if not isinstance(mesh, Mesh):
             raise TypeError(f"mesh must be a Mesh, got {type(mesh).__name__}")
@@ -361,7 +363,7 @@ def _usable_times(op: Operator, poisson: GroundedLaplacian, iterations: int = 3)
 
 
 def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
-                  mass: str = "lumped", boundary: str = "average",
+                  mass: str = "lumped", boundary: str = "neumann",
                   robust: bool = False, intrinsic: bool = True) -> np.ndarray:
     """One-shot heat-method distances to the nearest source (see
     :class:`HeatGeodesicSolver`, which reuses its factorizations for many queries)."""
