@@ -20,8 +20,12 @@ Pairs (part → full):
   ships no symmetry; the error up to the left–right symmetry uses the mirror map of
   ``benchmarks/matching.py`` (in the JSON).
 
-Methods: ``partial`` — :func:`specgeo.correspondence.partial.match_partial` with its defaults
-(k = 100, k_init = 30), both shapes as given (native units); ``full`` — the current full
+Methods (``--methods``, default all): ``partial`` —
+:func:`specgeo.correspondence.partial.match_partial` with its defaults (geodesically
+consistent landmarks), both shapes as given (native units); ``pfm`` — the same with
+``init="pfm"`` (the partial functional map from descriptors, k_init = 30, then partial
+ZoomOut to k = 100); ``pyfm`` — pyFM with its own defaults (``run_pyfm`` of
+``benchmarks/matching.py``: WKS, ``fit``, ``zoomout_refine``), native units; ``full`` — the current full
 pipeline :func:`specgeo.correspondence.pipeline.match` (ZoomOut, k = 100, its defaults) on the
 two shapes scaled by 1/√area(full) (its best case: the pipeline at native TOSCA units is
 worse, issue 11).  Errors: normalized geodesic error (heat-method geodesics on the full shape,
@@ -56,7 +60,7 @@ from specgeo.correspondence.evaluation import region_iou  # noqa: E402
 from specgeo.mesh import read_mesh  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from matching import symmetry_map  # noqa: E402
+from matching import run_pyfm, symmetry_map  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 SHREC = [(kind, cls, i) for kind in ("cuts", "holes") for cls in ("centaur", "horse", "michael")
@@ -115,52 +119,76 @@ def faust_cut(kind: str, mesh):
     return submesh(mesh, keep)
 
 
-def run_pair(name, part, full, truths, regions, samples, sym=None):
+def run_pair(name, part, full, truths, regions, samples, methods, sym=None):
     rng = np.random.default_rng(0)
     x = np.sort(rng.choice(part.n_vertices, min(samples, part.n_vertices), replace=False))
     errors = Errors(full)
     row = {"pair": name, "part_vertices": part.n_vertices, "full_vertices": full.n_vertices,
            "true_area_ratio": part.area / full.area}
-    t0 = time.perf_counter()
-    res = match_partial(part, full)
-    row["partial_seconds"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    s = 1 / np.sqrt(full.area)
-    bases = [sg.eigenbasis(sg.cotan_laplacian(sg.Mesh(m.vertices * s, m.faces)), 100)
-             for m in (part, full)]
-    plain = match(bases[0], bases[1], "zoomout", 100)
-    row["full_seconds"] = time.perf_counter() - t0
-    for method, pm in (("partial", res.pointmap), ("full", plain.pointmap)):
-        errs = [errors(t[x], pm.indices[x]) for t in truths]
+    maps = {}
+    for method in methods:
+        t0 = time.perf_counter()
+        if method in ("partial", "pfm"):
+            res = match_partial(part, full, init="landmarks" if method == "partial" else "pfm")
+            maps[method] = res.pointmap.indices
+            prefix = "" if method == "partial" else "pfm_"
+            row[prefix + "region_iou"] = max(region_iou(res.region, r) for r in regions)
+            row[prefix + "region_area_ratio"] = res.info["region_area"]
+            row[prefix + "init"] = res.info["init"]
+            if method == "partial":
+                row["estimated_area_ratio"] = res.area_ratio
+                row["rank"] = res.rank
+                row["landmarks"] = res.info.get("landmarks", 0)
+        elif method == "full":
+            s = 1 / np.sqrt(full.area)
+            bases = [sg.eigenbasis(sg.cotan_laplacian(sg.Mesh(m.vertices * s, m.faces)), 100)
+                     for m in (part, full)]
+            maps[method] = match(bases[0], bases[1], "zoomout", 100).pointmap.indices
+        else:
+            maps[method] = run_pyfm(part, full)[0]
+        row[f"{method}_seconds"] = time.perf_counter() - t0
+    for method, pm in maps.items():
+        errs = [errors(t[x], pm[x]) for t in truths]
         if sym is not None:
-            errs.append(errors(sym[truths[0][x]], pm.indices[x]))
+            errs.append(errors(sym[truths[0][x]], pm[x]))
             row[f"{method}_error_up_to_symmetry"] = float(np.minimum(errs[0], errs[1]).mean())
         row[f"{method}_error_truth"] = float(errs[0].mean())
         row[f"{method}_error"] = float(min(e.mean() for e in errs[:len(truths)]))
-    row["region_iou"] = max(region_iou(res.region, r) for r in regions)
-    row["estimated_area_ratio"] = res.area_ratio
-    row["region_area_ratio"] = res.info["region_area"]
-    row["rank"] = res.rank
     return row
 
 
+COLUMNS = {"partial": "partial (landmarks)", "pfm": "partial (PFM init)",
+           "full": "full pipeline", "pyfm": "pyFM defaults"}
+
+
 def table(rows) -> str:
-    head = ("| pair (part → full) | part / full vertices | area ratio | partial: error | "
-            "full pipeline: error | region IoU | partial s | full s |\n"
-            "|---|---:|---:|---:|---:|---:|---:|---:|\n")
+    methods = [m for m in COLUMNS if any(f"{m}_error" in r for r in rows)]
+
+    def cell(r, key, fmt):
+        return format(r[key], fmt) if key in r else "–"
+
+    head = ("| pair (part → full) | part / full vertices | area ratio | "
+            + " | ".join(f"{COLUMNS[m]}: error" for m in methods)
+            + " | region IoU | " + " | ".join(f"{m} s" for m in methods) + " |\n"
+            + "|---|---:|---:|" + "---:|" * (2 * len(methods) + 1) + "\n")
     lines = [f"| {r['pair']} | {r['part_vertices']} / {r['full_vertices']} | "
-             f"{r['true_area_ratio']:.2f} | {r['partial_error']:.3f} | {r['full_error']:.3f} | "
-             f"{r['region_iou']:.2f} | {r['partial_seconds']:.1f} | {r['full_seconds']:.1f} |"
+             f"{r['true_area_ratio']:.2f} | "
+             + " | ".join(cell(r, f"{m}_error", ".3f") for m in methods)
+             + f" | {cell(r, 'region_iou', '.2f')} | "
+             + " | ".join(cell(r, f"{m}_seconds", ".1f") for m in methods) + " |"
              for r in rows]
     for group in ("shrec", "faust"):
         sub = [r for r in rows if r["pair"].startswith(group)]
-        if sub:
-            lines.append(f"| **mean, {group.upper()} ({len(sub)} pairs)** | | | "
-                         f"**{np.mean([r['partial_error'] for r in sub]):.3f}** | "
-                         f"{np.mean([r['full_error'] for r in sub]):.3f} | "
-                         f"{np.mean([r['region_iou'] for r in sub]):.2f} | "
-                         f"{np.mean([r['partial_seconds'] for r in sub]):.1f} | "
-                         f"{np.mean([r['full_seconds'] for r in sub]):.1f} |")
+        if not sub:
+            continue
+
+        def mean(key, fmt):
+            vals = [r[key] for r in sub if key in r]
+            return format(np.mean(vals), fmt) if vals else "–"
+        lines.append(f"| **mean, {group.upper()} ({len(sub)} pairs)** | | | "
+                     + " | ".join(f"**{mean(f'{m}_error', '.3f')}**" for m in methods)
+                     + f" | {mean('region_iou', '.2f')} | "
+                     + " | ".join(mean(f"{m}_seconds", ".1f") for m in methods) + " |")
     return head + "\n".join(lines) + "\n"
 
 
@@ -169,17 +197,22 @@ def main():
     ap.add_argument("--samples", type=int, default=500)
     ap.add_argument("--quick", action="store_true", help="two SHREC and two FAUST pairs")
     ap.add_argument("--only", help="substring of the pair names to run")
+    ap.add_argument("--methods", default="partial,pfm,full,pyfm",
+                    help="comma-separated subset of " + ",".join(COLUMNS))
     ap.add_argument("--out", default=str(Path(__file__).parent / "partial_results.json"))
     ap.add_argument("--docs", help="rewrite the table between the markers of this file")
     args = ap.parse_args()
     shrec = SHREC[::5] if args.quick else SHREC
     faust = FAUST[:2] if args.quick else FAUST
+    methods = args.methods.split(",")
+    if not set(methods) <= set(COLUMNS):
+        ap.error(f"--methods must be a subset of {','.join(COLUMNS)}")
     rows = []
     for kind, cls, i in shrec:
         name = f"shrec {kind}_{cls}_{i}"
         if args.only and args.only not in name:
             continue
-        rows.append(run_pair(name, *shrec_pair(kind, cls, i), args.samples))
+        rows.append(run_pair(name, *shrec_pair(kind, cls, i), args.samples, methods))
         print(json.dumps(rows[-1]), flush=True)
     meshes = {j: read_mesh(DATA / "faust" / f"tr_reg_{j:03d}.off") for j in (0, 17, 24)}
     sym, _ = symmetry_map(meshes[0])
@@ -195,7 +228,8 @@ def main():
         truth = kept                                   # identity: part vertex ↦ its index
         region = np.zeros(meshes[b].n_vertices, bool)
         region[kept] = True
-        rows.append(run_pair(name, part, meshes[b], [truth], [region], args.samples, sym))
+        rows.append(run_pair(name, part, meshes[b], [truth], [region], args.samples,
+                              methods, sym))
         print(json.dumps(rows[-1]), flush=True)
     text = table(rows)
     print(text)

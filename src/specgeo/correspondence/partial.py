@@ -66,6 +66,13 @@ AREA_TOLERANCE = 0.02
 #: :func:`is_partial_pair` takes a pair for part → full below this area ratio
 AUTO_PARTIAL_RATIO = 0.8
 
+#: the initial maps of :func:`match_partial`
+INITS = ("landmarks", "pfm")
+
+#: full-shape eigenfunctions of the pullback of the landmark map that partial ZoomOut
+#: starts from (``refine=True``)
+LANDMARK_K = 10
+
 
 @dataclass
 class PartialMatch:
@@ -329,21 +336,44 @@ def partial_zoomout(fmap, part: Basis, full: Basis, k_final: int, step: int = 5,
     cand = np.arange(full.n) if candidates is None else np.asarray(candidates, np.int64)
     T = _pointmap(part, full, C, cand)
     for kk in [*range(k0 + step, k_final, step), k_final] if k0 < k_final else []:
-        rr = min(part.k, int(np.ceil(oversampling * slanted_rank(part.eigenvalues,
-                                                                  full.eigenvalues, kk))))
-        C = part.eigenvectors[:, :rr].T @ (part.mass @ full.eigenvectors[T.indices, :kk])
+        C = pullback(T, part, full, kk, oversampling)
         T = _pointmap(part, full, C, cand)
     return FunctionalMap(C), T
 
 
+def pullback(pointmap: PointMap, part: Basis, full: Basis, k: int,
+             oversampling: float = 1.5) -> np.ndarray:
+    """The functional map full → part of a point map part → full on the full shape's first
+    k eigenfunctions and ``oversampling`` · r(k) of the part's (:func:`partial_zoomout`),
+    ``C′ = Φ[:, :r′]ᵀ B_M Ψ[T, :k]``.
+
+    Returns
+    -------
+    ndarray (r′, k)
+    """
+    rr = min(part.k, int(np.ceil(oversampling * slanted_rank(part.eigenvalues,
+                                                              full.eigenvalues, k))))
+    return part.eigenvectors[:, :rr].T @ (part.mass @ full.eigenvectors[pointmap.indices, :k])
+
+
 def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int = 30,
-                  operator=None, n_energies: int = 100, iterations: int = 5,
-                  slant_weight: float = 1.0, laplacian_weight: float = 1e-2,
+                  init: str = "landmarks", operator=None, n_energies: int = 100,
+                  iterations: int = 5, slant_weight: float = 1.0, laplacian_weight: float = 1e-2,
                   area_weight: float = 10.0, perimeter_weight: float = 1e-2,
-                  zoomout_step: int = 5) -> PartialMatch:
-    """Dense correspondence from a part to a full shape by partial functional maps (PFM,
-    Rodolà et al. 2017) refined by partial ZoomOut (Melzi et al. 2019); see the module
-    docstring for the energy.
+                  zoomout_step: int = 5, refine: bool = False) -> PartialMatch:
+    """Dense correspondence from a part to a full shape, refined by partial ZoomOut (Melzi et
+    al. 2019) from one of two initial maps:
+
+    * ``init="landmarks"`` (default): geodesically consistent sparse matches
+      (:func:`~specgeo.correspondence.landmarks.consistent_landmarks`, spectral matching of
+      descriptor candidates) and the dense map of their geodesic proximities
+      (:func:`~specgeo.correspondence.landmarks.landmark_pointmap`); where fewer than four
+      consistent matches exist it falls back to ``"pfm"`` (``info["init"]`` says which ran);
+    * ``init="pfm"``: the partial functional map of Rodolà et al. 2017 from descriptors (module
+      docstring).
+
+    The region is the footprint of the final map (:func:`map_footprint`) for ``"landmarks"``
+    and PFM's soft indicator for ``"pfm"``.
 
     Parameters
     ----------
@@ -352,7 +382,9 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     k : int
         eigenfunctions of the full shape in the final map (the part's follow the slant).
     k_init : int
-        eigenfunctions of the full shape in the PFM alternation.
+        eigenfunctions of the full shape in the PFM alternation (``"pfm"``).
+    init : {"landmarks", "pfm"}
+        the initial map.
     operator : callable Mesh → Operator, optional
         the Laplacian (default :func:`~specgeo.operators.cotan_laplacian`).
     n_energies : int
@@ -361,6 +393,10 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
         see :func:`partial_functional_map`.
     zoomout_step : int
         growth of k per partial-ZoomOut iteration.
+    refine : bool
+        ``"landmarks"`` only: refine the landmark map by partial ZoomOut from its pullback on
+        :data:`LANDMARK_K` eigenfunctions. Off by default: on the SHREC'16 cuts the landmark
+        map is the more accurate (docs/correspondence.md).
 
     Returns
     -------
@@ -371,28 +407,68 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     PartialShapeError
         if the part's area exceeds the full shape's by more than :data:`AREA_TOLERANCE`
         (the arguments are probably swapped), or a shape has too few vertices for k.
+    ValueError
+        for an unknown ``init`` or ``k_init`` outside [3, k].
     """
+    from .landmarks import consistent_landmarks, landmark_pointmap
+
     t0 = time.perf_counter()
-    part, full, _, N, ratio = partial_bases(part_mesh, full_mesh, k, operator)
+    if init not in INITS:
+        raise ValueError(f"init must be one of {INITS}, got {init!r}")
     if not 3 <= k_init <= k:
         raise ValueError(f"need 3 ≤ k_init ≤ k, got k_init = {k_init}, k = {k}")
+    part, full, M, N, ratio = partial_bases(part_mesh, full_mesh, k, operator)
     probes_m, probes_n = _probes(part, full, n_energies)
-    C, eta, history = partial_functional_map(
-        part, full, N, probes_m, probes_n, k_init, iterations=iterations,
-        slant_weight=slant_weight, laplacian_weight=laplacian_weight, area_weight=area_weight,
-        perimeter_weight=perimeter_weight)
-    candidates = np.flatnonzero(eta >= 0.5)
-    if len(candidates) < k:
-        candidates = np.arange(full.n)
-    fmap, T = partial_zoomout(C.T, part, full, k, zoomout_step, candidates)
     areas = np.asarray(full.mass.sum(axis=1)).ravel()
-    info = {"k": k, "k_init": k_init, "k_part": part.k, "rank_final": fmap.k_target,
-            "region_area": float(areas @ eta), "energies": history,
-            "n_candidates": len(candidates)}
+    info = {"k": k, "k_init": k_init, "k_part": part.k, "init": init}
+    landmarks = None
+    if init == "landmarks":
+        try:
+            landmarks = consistent_landmarks(M, N, probes_m[:, :-1], probes_n[:, :-1])
+        except PartialShapeError:
+            info["init"] = "pfm"
+    if landmarks is not None:
+        T = PointMap(landmark_pointmap(landmarks), full.n)
+        r = slanted_rank(part.eigenvalues, full.eigenvalues, k_init)
+        if refine:
+            fmap, T = partial_zoomout(pullback(T, part, full, LANDMARK_K, 1.0), part, full, k,
+                                      zoomout_step)
+        else:
+            fmap = FunctionalMap(pullback(T, part, full, k))
+        eta = map_footprint(N, T, 2 * M.mean_edge_length)
+        info.update(landmarks=len(landmarks.part), n_candidates=full.n)
+    else:
+        C, eta, history = partial_functional_map(
+            part, full, N, probes_m, probes_n, k_init, iterations=iterations,
+            slant_weight=slant_weight, laplacian_weight=laplacian_weight,
+            area_weight=area_weight, perimeter_weight=perimeter_weight)
+        r = C.shape[1]
+        candidates = np.flatnonzero(eta >= 0.5)
+        if len(candidates) < k:
+            candidates = np.arange(full.n)
+        fmap, T = partial_zoomout(C.T, part, full, k, zoomout_step, candidates)
+        info.update(energies=history, n_candidates=len(candidates))
+    info.update(rank_final=fmap.k_target, region_area=float(areas @ eta))
     features = (part.eigenvectors[:, :fmap.k_target] @ fmap.C,
                 full.eigenvectors[:, :fmap.k_source])
-    return PartialMatch(T, fmap, eta, ratio, C.shape[1], *features,
+    return PartialMatch(T, fmap, eta, ratio, r, *features,
                         seconds=time.perf_counter() - t0, info=info)
+
+
+def map_footprint(full_mesh: Mesh, pointmap: PointMap, radius: float) -> np.ndarray:
+    """The region of the full shape a part map covers: 1 on the full-shape vertices within
+    edge-graph distance ``radius`` of an image ``pointmap.indices``, 0 elsewhere.
+
+    Returns
+    -------
+    ndarray (n_full,) of float64 in {0, 1}.
+    """
+    from scipy.sparse.csgraph import dijkstra
+
+    from .registration import edge_graph
+
+    d = dijkstra(edge_graph(full_mesh), indices=np.unique(pointmap.indices), min_only=True)
+    return (d <= radius).astype(np.float64)
 
 
 def partial_bases(part_mesh: Mesh, full_mesh: Mesh, k: int, operator=None):
