@@ -196,7 +196,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--samples", type=int, default=500)
     ap.add_argument("--quick", action="store_true", help="two SHREC and two FAUST pairs")
-    ap.add_argument("--only", help="substring of the pair names to run")
+    ap.add_argument("--only", help="comma-separated substrings of the pair names to run")
     ap.add_argument("--methods", default="partial,pfm,full,pyfm",
                     help="comma-separated subset of " + ",".join(COLUMNS))
     ap.add_argument("--out", default=str(Path(__file__).parent / "partial_results.json"))
@@ -208,9 +208,13 @@ def main():
     if not set(methods) <= set(COLUMNS):
         ap.error(f"--methods must be a subset of {','.join(COLUMNS)}")
     rows = []
+
+    def wanted(name):
+        return not args.only or any(part in name for part in args.only.split(","))
+
     for kind, cls, i in shrec:
         name = f"shrec {kind}_{cls}_{i}"
-        if args.only and args.only not in name:
+        if not wanted(name):
             continue
         rows.append(run_pair(name, *shrec_pair(kind, cls, i), args.samples, methods))
         print(json.dumps(rows[-1]), flush=True)
@@ -218,7 +222,7 @@ def main():
     sym, _ = symmetry_map(meshes[0])
     for kind, a, b in faust:
         name = f"faust {kind} {a:03d}→{b:03d}"
-        if args.only and args.only not in name:
+        if not wanted(name):
             continue
         # FAUST subjects differ in area (1.77–1.98): the source is scaled to the target's
         # area first, so that the part's area ratio is the fraction of the body it keeps

@@ -5,14 +5,22 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import cdist
 
+import specgeo as sg
 from specgeo.correspondence import evaluation as ev
+from specgeo.correspondence import landmarks
 from specgeo.correspondence.landmarks import (
     consistent_landmarks,
     landmark_pointmap,
     spectral_matching,
 )
 from specgeo.correspondence.maps import PointMap, nearest_rows
-from specgeo.correspondence.partial import _probes, map_footprint, partial_bases, submesh
+from specgeo.correspondence.partial import (
+    _probes,
+    map_footprint,
+    match_partial,
+    partial_bases,
+    submesh,
+)
 from specgeo.correspondence.sampling import farthest_point_samples
 from specgeo.datasets import tube_poses
 from specgeo.errors import PartialShapeError
@@ -73,7 +81,7 @@ def test_landmarks_on_a_cut_shape_are_near_their_true_images(cut):
     tubes look alike). Their distance embedding maps the part at mean error < 0.05
     (measured 0.035) and its footprint covers the true region (IoU measured 0.97)."""
     part, full, kept, bp, bf, M, N = cut
-    dm, dn = _probes(bp, bf, 60)
+    dm, dn = _probes(bp, bf, ENERGIES)
     L = consistent_landmarks(M, N, dm[:, :-1], dn[:, :-1])
     err = ev.geodesic_errors(full, PointMap(L.full, full.n_vertices),
                              PointMap(kept[L.part], full.n_vertices), geodesic="heat")
@@ -102,3 +110,59 @@ def test_too_few_landmarks_is_a_partial_shape_error(cut):
     with pytest.raises(ValueError, match="tau"):
         landmark_pointmap(consistent_landmarks(M, N, dm[:, :-1], dn[:, :-1], n_samples=20,
                                                n_pool=200), tau=0.0)
+
+
+#: the tube figure's tubes are nearly rotationally symmetric, so several landmark sets are
+#: about equally consistent and which one wins depends on the descriptors: measured mean error
+#: 0.035 with 60 WKS energies, 0.42 with 100 (a rotated solution); docs/correspondence.md
+ENERGIES = 60
+
+
+@pytest.fixture(scope="module")
+def matched(cut):
+    part, full, kept, *_ = cut
+    return match_partial(part, full, 40, k_init=20, n_energies=ENERGIES)
+
+
+def test_match_partial_from_landmarks_on_the_cut(cut, matched):
+    """The default (landmarks) maps the cut tube figure at mean error < 0.06 (measured 0.035;
+    init="pfm" on the same pair: 0.349) with the region's IoU > 0.8 (measured 0.97)."""
+    part, full, kept, *_ = cut
+    truth = PointMap(kept, full.n_vertices)
+    err = ev.geodesic_errors(full, matched.pointmap, truth, geodesic="heat").mean()
+    assert matched.info["init"] == "landmarks" and matched.info["landmarks"] >= 4
+    assert err < 0.06
+    region = np.zeros(full.n_vertices, bool)
+    region[kept] = True
+    assert ev.region_iou(matched.region, region) > 0.8
+    assert matched.fmap.C.shape[1] == 40 and matched.rank >= 1
+
+
+@pytest.mark.parametrize("factor", [1e-3, 1e4])
+def test_match_partial_from_landmarks_is_scale_invariant(cut, matched, factor):
+    """Everything runs on the shapes divided by √area(full): scaled copies give the same
+    landmarks and the same map (≥ 99 % identical entries; measured 100 %)."""
+    part, full, *_ = cut
+    scaled = match_partial(sg.Mesh(part.vertices * factor, part.faces),
+                           sg.Mesh(full.vertices * factor, full.faces), 40, k_init=20,
+                           n_energies=ENERGIES)
+    assert scaled.info["landmarks"] == matched.info["landmarks"]
+    assert np.mean(scaled.pointmap.indices == matched.pointmap.indices) >= 0.99
+    assert np.mean(scaled.region == matched.region) >= 0.99
+
+
+def test_match_partial_options_and_fallback(cut, monkeypatch):
+    part, full, kept, *_ = cut
+    with pytest.raises(ValueError, match="init"):
+        match_partial(part, full, 40, k_init=20, init="nearest")
+    refined = match_partial(part, full, 40, k_init=20, refine=True, n_energies=ENERGIES)
+    err = ev.geodesic_errors(full, refined.pointmap, PointMap(kept, full.n_vertices),
+                             geodesic="heat").mean()
+    assert err < 0.06                                       # measured 0.033
+
+    def none_found(*args, **kwargs):
+        raise PartialShapeError("only 2 geodesically consistent matches")
+
+    monkeypatch.setattr(landmarks, "consistent_landmarks", none_found)
+    fallback = match_partial(part, full, 20, k_init=10, n_energies=ENERGIES, iterations=1)
+    assert fallback.info["init"] == "pfm" and len(fallback.info["energies"]) == 1

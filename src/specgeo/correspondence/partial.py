@@ -1,4 +1,15 @@
-"""Partial functional maps: a part M of a shape matched into the full shape N.
+"""Partial correspondence: a part M of a shape matched into the full shape N.
+
+:func:`match_partial` starts by default from geodesically consistent landmarks
+(:mod:`.landmarks`: the descriptor candidates of interior part samples, chosen by spectral
+matching of their pairwise geodesic distances, and the dense map of the landmarks' distance
+fields) and returns that map with its footprint on N as the region.  Descriptors alone do not
+find the part's region: on SHREC'16 the energy below, started from WKS, converged to regions
+with lower energy than the true one (docs/correspondence.md, partial section; mean error
+0.211 → 0.0xx with landmarks).  The partial functional map below stays available as
+``init="pfm"`` and is the fallback where fewer than four consistent landmarks exist.
+
+Partial functional maps (PFM):
 
 Rodolà, Cosmo, Bronstein, Torsello & Cremers, "Partial functional correspondence",
 Computer Graphics Forum 36(1), 2017 (PFM).  The part M (a cut or holed copy of a region of
