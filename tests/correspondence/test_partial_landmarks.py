@@ -141,7 +141,7 @@ def test_match_partial_from_landmarks_on_the_cut(cut, matched):
 @pytest.mark.parametrize("factor", [1e-3, 1e4])
 def test_match_partial_from_landmarks_is_scale_invariant(cut, matched, factor):
     """Everything runs on the shapes divided by √area(full): scaled copies give the same
-    landmarks and the same map (≥ 99 % identical entries; measured 100 %)."""
+    landmarks and the same map (≥ 99 % identical entries)."""
     part, full, *_ = cut
     scaled = match_partial(sg.Mesh(part.vertices * factor, part.faces),
                            sg.Mesh(full.vertices * factor, full.faces), 40, k_init=20,
