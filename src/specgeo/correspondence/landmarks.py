@@ -1,12 +1,13 @@
 """Geodesically consistent sparse matches between a part and a full shape, and the dense map
 they span — the initialization of partial matching.
 
-Descriptors alone rarely find the right region for a part: on the SHREC'16 partial shapes
-the nearest wave-kernel-signature neighbour of a part vertex is within 0.05·√area of its true
-image for 14–50 % of the vertices only. Often, though, the right image is among a vertex's
-ten nearest descriptor candidates. Which of the candidates is right is decided by distances,
-which the cut leaves almost unchanged, by spectral matching (Leordeanu & Hebert, "A spectral
-technique for correspondence problems using pairwise constraints", ICCV 2005):
+Descriptors alone rarely find the right region for a part: on two SHREC'16 partial shapes
+(michael cut 2, horse holes 2) the nearest wave-kernel-signature neighbour of an interior part
+sample is within 0.05·√area of its true image for 50 % and 14 % of the samples, one of its
+ten nearest descriptor candidates for 74 % and 32 %. Which candidate is right is decided by
+geodesic distances, which a cut leaves almost unchanged, by spectral matching (Leordeanu &
+Hebert, "A spectral technique for correspondence problems using pairwise constraints",
+ICCV 2005):
 
 1. ``n_samples`` farthest-point samples x_i of the part, taken at least ``band`` away from
    its boundary (descriptors are most distorted near the cut), and for each its

@@ -6,8 +6,9 @@ matching of their pairwise geodesic distances, and the dense map of the landmark
 fields) and returns that map with its footprint on N as the region.  Descriptors alone do not
 find the part's region: on SHREC'16 the energy below, started from WKS, converged to regions
 with lower energy than the true one (docs/correspondence.md, partial section: mean error on
-the 12 SHREC'16 pairs 0.211 with PFM, 0.105 with landmarks).  The partial functional map below stays available as
-``init="pfm"`` and is the fallback where fewer than four consistent landmarks exist.
+the 12 SHREC'16 pairs 0.211 with PFM, 0.105 with landmarks).  The partial functional map
+below stays available as ``init="pfm"`` and is the fallback where fewer than four
+consistent landmarks exist.
 
 Partial functional maps (PFM):
 
