@@ -280,7 +280,7 @@ def test_numpydoc_parameters_where_done():
 #: bare ``raise ValueError(`` left in the upper layers: files another refactor owns
 #: (issue 15 items 2–3) or another helper is editing; the counts may only go down
 BARE_VALUE_ERRORS = {
-    "correspondence/partial.py": 3, "correspondence/study.py": 10,
+    "correspondence/study.py": 10,
     "correspondence/geodesic_sampling.py": 3, "correspondence/heat_registration.py": 10,
     "correspondence/registration_evaluation.py": 2, "correspondence/tensor_matching.py": 10,
     "inverse/isospectral.py": 12, "processing/filtering.py": 4, "processing/smoothing.py": 12,

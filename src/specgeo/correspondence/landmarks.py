@@ -43,7 +43,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 from scipy.sparse.linalg import eigsh
 
-from ..errors import PartialShapeError
+from ..errors import InputError, PartialShapeError
 from ..mesh import Mesh
 from .maps import nearest_rows
 from .registration import edge_graph
@@ -102,13 +102,13 @@ def spectral_matching(affinity, first, second, *, min_score: float = 0.1,
 
     Raises
     ------
-    ValueError
+    InputError
         if the affinity is not a square matrix matching ``first`` and ``second``.
     """
     A = np.asarray(affinity, dtype=np.float64)
     first, second = np.asarray(first), np.asarray(second)
     if A.ndim != 2 or A.shape[0] != A.shape[1] or not len(first) == len(second) == len(A):
-        raise ValueError(f"affinity {A.shape} must be square, one row per assignment "
+        raise InputError(f"affinity {A.shape} must be square, one row per assignment "
                          f"({len(first)}, {len(second)})")
     if len(A) == 0:
         return np.zeros(0, np.int64)
@@ -254,11 +254,11 @@ def landmark_pointmap(landmarks: Landmarks, tau: float | None = None,
 
     Raises
     ------
-    ValueError
+    InputError
         if ``tau`` is not positive.
     """
     if tau is not None and not tau > 0:
-        raise ValueError(f"tau must be positive, got {tau}")
+        raise InputError(f"tau must be positive, got {tau}")
     fm, fn = landmarks.part_distances.T, landmarks.full_distances.T
     if tau is not None:
         fm, fn = np.exp(-fm / tau), np.exp(-fn / tau)

@@ -65,7 +65,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-from ..errors import PartialShapeError
+from ..errors import InputError, PartialShapeError
 from ..mesh import Mesh, partial_shape
 from ..spectrum.basis import Basis
 from .fmap import _multiplication
@@ -164,7 +164,7 @@ def slanted_rank(part_eigenvalues, full_eigenvalues, k: int) -> int:
     lm = np.asarray(part_eigenvalues, dtype=np.float64)
     ln = np.asarray(full_eigenvalues, dtype=np.float64)
     if not 1 <= k <= len(ln):
-        raise ValueError(f"k = {k} must be in [1, {len(ln)}]")
+        raise InputError(f"k = {k} must be in [1, {len(ln)}]")
     return int(min(max(1, np.searchsorted(lm, ln[k - 1] * (1 + 1e-12), side="right")), len(lm)))
 
 
@@ -344,7 +344,7 @@ def partial_zoomout(fmap, part: Basis, full: Basis, k_final: int, step: int = 5,
     C = fmap.C if isinstance(fmap, FunctionalMap) else np.asarray(fmap, dtype=np.float64)
     k0 = C.shape[1]
     if not k0 <= k_final <= full.k:
-        raise ValueError(f"k_final must be in [{k0}, {full.k}], got {k_final}")
+        raise InputError(f"k_final must be in [{k0}, {full.k}], got {k_final}")
     cand = np.arange(full.n) if candidates is None else np.asarray(candidates, np.int64)
     T = _pointmap(part, full, C, cand)
     for kk in [*range(k0 + step, k_final, step), k_final] if k0 < k_final else []:
@@ -419,16 +419,16 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     PartialShapeError
         if the part's area exceeds the full shape's by more than :data:`AREA_TOLERANCE`
         (the arguments are probably swapped), or a shape has too few vertices for k.
-    ValueError
+    InputError
         for an unknown ``init`` or ``k_init`` outside [3, k].
     """
     from .landmarks import consistent_landmarks, landmark_pointmap
 
     t0 = time.perf_counter()
     if init not in INITS:
-        raise ValueError(f"init must be one of {INITS}, got {init!r}")
+        raise InputError(f"init must be one of {INITS}, got {init!r}")
     if not 3 <= k_init <= k:
-        raise ValueError(f"need 3 ≤ k_init ≤ k, got k_init = {k_init}, k = {k}")
+        raise InputError(f"need 3 ≤ k_init ≤ k, got k_init = {k_init}, k = {k}")
     part, full, M, N, ratio = partial_bases(part_mesh, full_mesh, k, operator)
     probes_m, probes_n = _probes(part, full, n_energies)
     areas = np.asarray(full.mass.sum(axis=1)).ravel()
