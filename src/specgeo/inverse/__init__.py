@@ -14,7 +14,9 @@ With PyTorch (the optional extra ``specgeo[torch]``), imported on first use:
   potential (:class:`SpectralProblem`);
 * :mod:`.isospectral` — isospectralization, "hear the drum" (Cosmo et al. 2019);
 * :mod:`.localization` — partial-shape localization by Hamiltonian spectrum alignment
-  (Rampini et al. 2019).
+  (Rampini et al. 2019);
+* :mod:`.adversarial` — universal spectral adversarial attacks on a shape classifier and
+  on ShapeDNA retrieval (Rampini et al. 2021).
 
 The isospectral Gordon–Webb–Wolpert drums are in :mod:`specgeo.datasets.drums`.
 """
@@ -24,6 +26,7 @@ from importlib import import_module
 from .hearing import (HeardInvariants, corner_constant, eigenvalues_needed, hear, heat_trace,
                       heat_trace_invariants, weyl_invariants)
 from ..correspondence.evaluation import region_iou
+from ..errors import MissingDependencyError
 from ..mesh import partial_shape
 from .localized_harmonics import localized_harmonics
 from .metric import MetricResult, metric_from_eigenpairs, metric_from_operator
@@ -34,6 +37,11 @@ _TORCH = {
     "aligned_hausdorff": "isospectral", "planar_deformation_basis": "isospectral",
     "surface_deformation_basis": "isospectral",
     "localize": "localization", "LocalizationResult": "localization",
+    **{name: "adversarial" for name in (
+        "perturbation_basis", "perturb", "relative_displacement", "random_coefficients",
+        "ShapeClassifier", "train_classifier", "ShapeDNARetrieval", "UniversalAttack",
+        "universal_attack", "attack_success", "random_success", "AttackCurve",
+        "success_curve")},
 }
 
 __all__ = ["HeardInvariants", "hear", "heat_trace", "heat_trace_invariants", "weyl_invariants",
@@ -50,6 +58,6 @@ def __getattr__(name):
     except ImportError as exc:
         if exc.name != "torch":
             raise
-        raise ImportError(f"specgeo.inverse.{name} needs PyTorch: pip install 'specgeo[torch]' "
-                          "(torch==2.13.0)") from exc
+        raise MissingDependencyError(f"specgeo.inverse.{name} needs PyTorch: pip install "
+                                     "'specgeo[torch]' (torch==2.13.0)") from exc
     return getattr(module, name)
