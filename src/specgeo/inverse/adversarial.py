@@ -218,7 +218,7 @@ class ShapeClassifier:
     ``default_confidence`` is the margin (in logits) the attack pushes fooled shapes to.
     """
 
-    default_confidence = 2.0
+    default_confidence = 0.5
 
     def __init__(self, model: PointNet, classes, train_accuracy: float):
         self.model = model.eval()
@@ -307,7 +307,7 @@ class ShapeDNARetrieval:
     ``default_confidence`` is the relative margin the attack pushes fooled shapes to.
     """
 
-    default_confidence = 0.1
+    default_confidence = 0.05
 
     def __init__(self, gallery, labels, *, k: int = 50, reweight: bool = True,
                  mass: str = "fem"):
@@ -427,7 +427,7 @@ def universal_attack(model, meshes, labels, *, k: int = 20, epsilon: float = 0.0
     k : eigenfunctions of the perturbation.
     epsilon : budget, the RMS displacement relative to √area (0 returns α = 0).
     steps : Adam steps.
-    lr : step size (default ε/5).
+    lr : Adam step size (default ε/20).
     confidence : κ, the margin past the decision boundary beyond which a fooled shape stops
         pulling (default ``model.default_confidence``).
     seed : start point, a random α of norm ε/10.
@@ -452,7 +452,7 @@ def universal_attack(model, meshes, labels, *, k: int = 20, epsilon: float = 0.0
         raise InputError("no training shape is classified correctly: nothing to attack")
     attacked = [s for s, c in zip(shapes, correct) if c]
     alpha = torch.tensor(random_coefficients(k, 0.1 * epsilon, seed), requires_grad=True)
-    opt = torch.optim.Adam([alpha], lr=epsilon / 5 if lr is None else lr)
+    opt = torch.optim.Adam([alpha], lr=epsilon / 20 if lr is None else lr)
     best, best_key, history = alpha.detach().clone(), (-1.0, np.inf), []
     for step in range(steps + 1 if epsilon > 0 else 0):
         m = _margins(model, attacked, alpha)
