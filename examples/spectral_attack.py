@@ -12,13 +12,15 @@ spindle, torus, square, strip, disk), in their common generator orientation.
    repeated on the training shapes scaled by 1e3 (scale invariance) and with random
    eigenfunction signs instead of the canonical ones (what the sign rule buys).
 3. The same attack against ShapeDNA retrieval: nearest-neighbour class by ShapeDNA distance
-   (20 reweighted eigenvalues) to a gallery of 3 poses per class; the attack is optimised on
+   (20 reweighted eigenvalues) to a gallery of 3 poses per class (coarser meshes, edge
+   length 0.15: each of the 15 attack steps solves one eigenproblem per shape), optimised on
    3 other poses per class and transferred to 3 held-out ones; the classifier's α of the same
    budget and random α of the same size are applied too (does a perturbation change the
    ShapeDNA class?).
 
 Writes OUT_DIR/spectral_attack_curve.png and OUT_DIR/spectral_attack_shape.png (default
-OUT_DIR: docs/figures).  Prints the tables of docs/inverse.md.  About 15 minutes on one core.
+OUT_DIR: docs/figures).  Prints the tables of docs/inverse.md.  About 15 minutes on a shared
+core.
 """
 
 import sys
@@ -37,14 +39,15 @@ from specgeo.viz.compare import render_comparison
 from specgeo.viz.curves import plot_curves
 
 H = 0.1           # target edge length of the generated shapes
+H_DNA = 0.15      # coarser for ShapeDNA: every attack step solves an eigenproblem per shape
 K = 20            # eigenfunctions of the perturbation
 EPSILONS = (0.01, 0.02, 0.04, 0.08, 0.12)
 DNA_EPSILONS = (0.04, 0.08, 0.12)
 
 
-def shapes(poses, seed):
+def shapes(poses, seed, h=H):
     """(meshes, labels): the given poses of every class, jittered triangulation."""
-    items = [(shape(c, p, H, jitter=0.3, seed=seed), c) for c in CLASSES for p in poses]
+    items = [(shape(c, p, h, jitter=0.3, seed=seed), c) for c in CLASSES for p in poses]
     return [m for m, _ in items], [c for _, c in items]
 
 
@@ -90,9 +93,9 @@ def classifier_part(out):
 
 
 def shapedna_part(clf, curve):
-    gallery, yg = shapes(range(3), seed=1)
-    queries, yq = shapes(range(3, 6), seed=1)
-    held, yh = shapes(range(8, 11), seed=2)
+    gallery, yg = shapes(range(3), seed=1, h=H_DNA)
+    queries, yq = shapes(range(3, 6), seed=1, h=H_DNA)
+    held, yh = shapes(range(8, 11), seed=2, h=H_DNA)
     t0 = time.perf_counter()
     dna = ShapeDNARetrieval(gallery, yg, k=20)
     qb = [perturbation_basis(m, K) for m in queries]
@@ -103,9 +106,9 @@ def shapedna_part(clf, curve):
           f"(gallery {len(gallery)}, {time.perf_counter() - t0:.0f} s)")
     rows, dna_curve = [], []
     for eps in DNA_EPSILONS:
-        att = universal_attack(dna, queries, yq, k=K, epsilon=eps, steps=25, bases=qb)
+        att = universal_attack(dna, queries, yq, k=K, epsilon=eps, steps=15, bases=qb)
         transfer = attack_success(dna, held, yh, att.alpha, bases=hb)
-        rnd = random_success(dna, queries, yq, k=K, epsilon=eps, trials=5, bases=qb).mean()
+        rnd = random_success(dna, queries, yq, k=K, epsilon=eps, trials=10, bases=qb).mean()
         cross = attack_success(dna, queries, yq, curve.alphas[EPSILONS.index(eps)], bases=qb)
         rows.append((f"{eps:g}", f"{att.success_rate:.3f}", f"{rnd:.3f}", f"{transfer:.3f}",
                      f"{cross:.3f}", f"{att.seconds:.0f}"))

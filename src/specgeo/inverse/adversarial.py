@@ -37,8 +37,11 @@ Two attacked models:
   of the nearest gallery shapes of another and of the own class, differentiated through
   the eigenvalues (:class:`~specgeo.inverse.spectra.SpectralProblem`).
 
-The paper also perturbs in the eigenvalue domain, decoding perturbed spectra to shapes
-through a learned shape-from-spectrum model; this module implements the eigenbasis form.
+Rampini et al. put the universal perturbation on the Laplacian eigenvalues and decode the
+perturbed spectrum to geometry with a learned shape-from-spectrum model (Marin et al.,
+3DV 2020); this module perturbs in the low-frequency eigenbasis instead (no decoder, no
+fixed-connectivity family), which keeps the two properties the attack rests on: one
+perturbation for every shape, and no correspondence needed to apply it.
 """
 
 from __future__ import annotations
@@ -86,7 +89,7 @@ def perturbation_basis(mesh: Mesh, k: int, *, mass: str = "fem") -> np.ndarray:
     """
     mesh = _check_mesh(mesh)
     n_zero = mesh.n_components
-    if not 1 <= int(k) <= mesh.n_vertices - n_zero - 1:
+    if not (isinstance(k, (int, np.integer)) and 1 <= k <= mesh.n_vertices - n_zero - 1):
         raise InputError(f"k must be in [1, {mesh.n_vertices - n_zero - 1}] for a mesh of "
                          f"{mesh.n_vertices} vertices and {n_zero} component(s), got {k}")
     count = n_zero + int(k)
