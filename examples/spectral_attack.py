@@ -109,12 +109,13 @@ def shapedna_part(clf, curve):
         att = universal_attack(dna, queries, yq, k=K, epsilon=eps, steps=15, bases=qb)
         transfer = attack_success(dna, held, yh, att.alpha, bases=hb)
         rnd = random_success(dna, queries, yq, k=K, epsilon=eps, trials=10, bases=qb).mean()
+        rnd_h = random_success(dna, held, yh, k=K, epsilon=eps, trials=10, bases=hb).mean()
         cross = attack_success(dna, queries, yq, curve.alphas[EPSILONS.index(eps)], bases=qb)
         rows.append((f"{eps:g}", f"{att.success_rate:.3f}", f"{rnd:.3f}", f"{transfer:.3f}",
-                     f"{cross:.3f}", f"{att.seconds:.0f}"))
+                     f"{rnd_h:.3f}", f"{cross:.3f}", f"{att.seconds:.0f}"))
         dna_curve.append((eps, att.success_rate, transfer, rnd))
     table(rows, ["ε", "ShapeDNA attack, queries", "random, queries", "attack, held out",
-                 "classifier's α, queries", "attack s"])
+                 "random, held out", "classifier's α, queries", "attack s"])
     return np.array(dna_curve), dna, queries, yq, att
 
 
@@ -151,6 +152,7 @@ def main(out):
     clf, train, ytr, test, yte, curve = classifier_part(out)
     dna_curve, *_ = shapedna_part(clf, curve)
     pictures(out, clf, train, ytr, curve, dna_curve)
+    print(f"wrote {out / 'spectral_attack_curve.png'} and {out / 'spectral_attack_shape.png'}")
 
 
 if __name__ == "__main__":
