@@ -229,9 +229,11 @@ class ShapeClassifier:
         self.train_accuracy = float(train_accuracy)
 
     def prepare(self, mesh: Mesh):
+        """What :meth:`margin` needs of a mesh besides its positions: the faces."""
         return torch.tensor(np.asarray(mesh.faces, dtype=np.int64))
 
     def margin(self, faces: torch.Tensor, X: torch.Tensor, label: int) -> torch.Tensor:
+        """Logit margin ``z_label − max_{j≠label} z_j`` at positions X (> 0: correct)."""
         z = self.model(X, faces)
         other = torch.cat([z[:label], z[label + 1:]]).max()
         return (z[label] - other).double()
@@ -324,6 +326,7 @@ class ShapeDNARetrieval:
             [dna.compute(m, self.k, reweight=self.reweight, mass=mass) for m in gallery]))
 
     def prepare(self, mesh: Mesh):
+        """The mesh's differentiable eigenproblem, zero-mode count and faces."""
         return (SpectralProblem(mesh, mass=self.mass), mesh.n_components,
                 torch.tensor(np.asarray(mesh.faces, dtype=np.int64)))
 
@@ -336,6 +339,8 @@ class ShapeDNARetrieval:
         return d / torch.arange(1, self.k + 1, dtype=d.dtype) if self.reweight else d
 
     def margin(self, prepared, X: torch.Tensor, label: int) -> torch.Tensor:
+        """Relative margin ``(d_other − d_same)/(d_other + d_same)`` of the nearest gallery
+        shapes of another class and of ``label`` (> 0: retrieved correctly)."""
         dist = torch.linalg.norm(self.descriptors - self.descriptor(prepared, X), dim=1)
         same = self.gallery_labels == label
         d_same, d_other = dist[same].min(), dist[~same].min()
