@@ -156,6 +156,13 @@ def relative_displacement(mesh: Mesh, perturbed: Mesh, *, mass: str = "fem") -> 
     ``sqrt(tr(Dᵀ B D) / A) / √A`` with D = perturbed − original vertices and B, A the
     original's mass matrix and area (equal to ``‖α‖_F`` for :func:`perturb`).
 
+    Parameters
+    ----------
+    mesh, perturbed : Mesh
+        The original and the displaced shape (same vertex count and order).
+    mass : str
+        Mass kind of the original's mass matrix B.
+
     Raises
     ------
     InputError : the two meshes do not share the vertex count.
@@ -168,9 +175,23 @@ def relative_displacement(mesh: Mesh, perturbed: Mesh, *, mass: str = "fem") -> 
     return float(np.sqrt(max(np.einsum("ij,ij->", d, B @ d), 0.0)) / mesh.area)
 
 
-def random_coefficients(k: int, epsilon: float, seed: int = 0) -> np.ndarray:
+def random_coefficients(k: int, epsilon: float, *, seed: int = 0) -> np.ndarray:
     """Coefficients drawn uniformly on the sphere ``‖α‖_F = ε`` in R^{k×3} (the random
-    spectral perturbation of a given size, the attack's baseline)."""
+    spectral perturbation of a given size, the attack's baseline).
+
+    Parameters
+    ----------
+    k : int
+        Number of eigenfunctions (rows of α).
+    epsilon : float
+        The Frobenius norm ε ≥ 0 of α: the RMS displacement relative to √area.
+    seed : int
+        Seed of NumPy's generator.
+
+    Returns
+    -------
+    (k, 3) float array with ``‖α‖_F = ε``.
+    """
     _check_budget(k, epsilon)
     g = np.random.default_rng(seed).normal(size=(int(k), 3))
     return float(epsilon) * g / np.linalg.norm(g)
@@ -219,6 +240,15 @@ class ShapeClassifier:
     """A trained :class:`PointNet` with its class names (see :func:`train_classifier`).
 
     ``default_confidence`` is the margin (in logits) the attack pushes fooled shapes to.
+
+    Parameters
+    ----------
+    model : PointNet
+        The trained network (put in evaluation mode).
+    classes : sequence of str
+        Class names, in the order of the network's outputs.
+    train_accuracy : float
+        Accuracy on the training shapes.
     """
 
     default_confidence = 0.5
@@ -310,6 +340,19 @@ class ShapeDNARetrieval:
     eigenvalues, Euclidean distance).  Queries must not be gallery members.
 
     ``default_confidence`` is the relative margin the attack pushes fooled shapes to.
+
+    Parameters
+    ----------
+    gallery : sequence of Mesh
+        The labelled shapes.
+    labels : sequence of str
+        Their classes (at least two distinct).
+    k : int
+        Number of eigenvalues of the ShapeDNA.
+    reweight : bool
+        Reweight the eigenvalues by 1/i as :func:`specgeo.retrieval.shapedna.compute` does.
+    mass : str
+        Mass kind of the eigenproblems.
     """
 
     default_confidence = 0.05
@@ -459,7 +502,7 @@ def universal_attack(model, meshes, labels, *, k: int = 20, epsilon: float = 0.0
     if not correct.any():
         raise InputError("no training shape is classified correctly: nothing to attack")
     attacked = [s for s, c in zip(shapes, correct) if c]
-    alpha = torch.tensor(random_coefficients(k, 0.1 * epsilon, seed), requires_grad=True)
+    alpha = torch.tensor(random_coefficients(k, 0.1 * epsilon, seed=seed), requires_grad=True)
     opt = torch.optim.Adam([alpha], lr=epsilon / 20 if lr is None else lr)
     best, best_key, history = alpha.detach().clone(), (-1.0, np.inf), []
     for step in range(steps + 1 if epsilon > 0 else 0):
@@ -489,6 +532,19 @@ def attack_success(model, meshes, labels, alpha, *, bases=None) -> float:
     """Fraction of the correctly classified ``meshes`` that the coefficients ``alpha``
     (k, 3) misclassify (transfer of a universal attack to other shapes).
 
+    Parameters
+    ----------
+    model : ShapeClassifier or ShapeDNARetrieval
+        The model attacked.
+    meshes : sequence of Mesh
+        The shapes, each perturbed by ``perturb(mesh, alpha)``.
+    labels : sequence of str
+        Their true classes.
+    alpha : (k, 3) array
+        The universal coefficients (e.g. ``UniversalAttack.alpha``).
+    bases : sequence of (n_i, k) arrays, optional
+        Precomputed :func:`perturbation_basis` of each mesh.
+
     Raises
     ------
     InputError : bad α, labels or bases; no shape classified correctly.
@@ -507,6 +563,23 @@ def random_success(model, meshes, labels, *, k: int, epsilon: float, trials: int
     (:func:`random_coefficients`, seeds ``seed … seed + trials − 1``): the baseline an
     attack of the same size must beat.
 
+    Parameters
+    ----------
+    model, meshes, labels, bases
+        As in :func:`attack_success`.
+    k : int
+        Number of eigenfunctions of the perturbations.
+    epsilon : float
+        Their size ``‖α‖_F``.
+    trials : int
+        Number of random perturbations.
+    seed : int
+        Seed of the first one.
+
+    Returns
+    -------
+    (trials,) float array of success rates.
+
     Raises
     ------
     InputError : bad k, ε, trials, labels or bases; no shape classified correctly.
@@ -518,7 +591,7 @@ def random_success(model, meshes, labels, *, k: int, epsilon: float, trials: int
     correct = _correct(model, shapes)
     if not correct.any():
         raise InputError("no shape is classified correctly: success rate undefined")
-    return np.array([_success(model, shapes, random_coefficients(k, epsilon, seed + t),
+    return np.array([_success(model, shapes, random_coefficients(k, epsilon, seed=seed + t),
                               correct)[0] for t in range(trials)])
 
 
@@ -550,6 +623,25 @@ def success_curve(model, train, train_labels, test, test_labels, epsilons, *, k:
                   steps: int = 100, trials: int = 10, seed: int = 0) -> AttackCurve:
     """:func:`universal_attack` at each budget, evaluated on held-out shapes and against
     :func:`random_success` (the bases are computed once).
+
+    Parameters
+    ----------
+    model : ShapeClassifier or ShapeDNARetrieval
+        The model attacked.
+    train, train_labels : sequence of Mesh, sequence of str
+        The shapes the attack is optimised on, and their classes.
+    test, test_labels : sequence of Mesh, sequence of str
+        Held-out shapes (transfer), and their classes.
+    epsilons : sequence of float
+        The budgets ``‖α‖_F ≤ ε``.
+    k, steps : int
+        Eigenfunctions and optimisation steps of :func:`universal_attack`.
+    trials, seed : int
+        Random perturbations per budget and the first seed (:func:`random_success`).
+
+    Returns
+    -------
+    AttackCurve
 
     Raises
     ------
