@@ -6,7 +6,10 @@ NumPy only:
   (heat-trace asymptotics, Weyl's law);
 * :mod:`.localized_harmonics` — a basis localized on a region, orthogonal to a global one
   (Melzi et al. 2018);
-* :mod:`.metric` — the metric (edge lengths) from eigenvalues and eigenfunctions.
+* :mod:`.metric` — the metric (edge lengths) from eigenvalues and eigenfunctions;
+* :mod:`.unions` — the spectrum of a union of parts by Dirichlet–Neumann bracketing, and
+  the parts localized on a template and joined (after Moschella et al. 2022; its
+  Hamiltonian route needs PyTorch, imported on call).
 
 With PyTorch (the optional extra ``specgeo[torch]``), imported on first use:
 
@@ -27,6 +30,8 @@ from ..correspondence.evaluation import region_iou
 from ..mesh import partial_shape
 from .localized_harmonics import localized_harmonics
 from .metric import MetricResult, metric_from_eigenpairs, metric_from_operator
+from .unions import (JoinedParts, UnionSpectrum, cut_parts, fit_scale, geodesic_cells,
+                     join_parts, union_spectrum)
 
 _TORCH = {
     "SpectralProblem": "spectra", "cluster_mean": "spectra",
@@ -39,6 +44,8 @@ _TORCH = {
 __all__ = ["HeardInvariants", "hear", "heat_trace", "heat_trace_invariants", "weyl_invariants",
            "corner_constant", "eigenvalues_needed", "localized_harmonics", "MetricResult",
            "metric_from_eigenpairs", "metric_from_operator", "partial_shape", "region_iou",
+           "UnionSpectrum", "JoinedParts", "union_spectrum", "join_parts", "cut_parts",
+           "geodesic_cells", "fit_scale",
            *_TORCH]
 
 
