@@ -6,7 +6,7 @@ import pytest
 from specgeo import Mesh
 from specgeo.datasets import tube_poses
 from specgeo.errors import InputError, MeshError, SpectrumError
-from specgeo.inverse import (cut_parts, fit_scale, geodesic_cells, region_iou,
+from specgeo.inverse import (cut_parts, fit_scale, geodesic_cells, join_parts, region_iou,
                              union_spectrum)
 from specgeo.inverse.unions import _spectrum
 from specgeo.operators import mass_matrix
@@ -112,21 +112,33 @@ def test_bad_input(tube):
         cut_parts(full, np.where(np.arange(full.n_faces) < 5, 0, 2))    # label 1 empty
     with pytest.raises(InputError):
         geodesic_cells(full, 0)
+    with pytest.raises(InputError):
+        join_parts(full, [full], method="magic")
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e4])
+def test_union_spectrum_follows_the_units(tube, scale):
+    """λ(sX) = λ(X)/s² for the estimate and both bounds (the same merge order)."""
+    parts = [m for m, _ in cut_parts(tube[1], geodesic_cells(tube[1], 3))]
+    u = union_spectrum(parts, 15)
+    v = union_spectrum([Mesh(m.vertices * scale, m.faces) for m in parts], 15)
+    for a, b in ((u.eigenvalues, v.eigenvalues), (u.lower, v.lower), (u.upper, v.upper)):
+        np.testing.assert_allclose(b * scale ** 2, a, rtol=1e-7, atol=1e-9 * a[-1])
+    assert v.area == pytest.approx(u.area * scale ** 2, rel=1e-12)
 
 
 def test_join_localizes_parts_on_a_template_in_other_units(tube):
     """Parts of one pose, template = another pose in millimetres: the union spectrum brings
     the template to the parts' units, Hamiltonian localization places each part.
-    Measured (2 parts): scale 0.9785e-3 (the poses differ), IoU 0.923 and 0.904, joined
-    0.960 and 0.914; the threshold 0.75 is 0.15 below the worst."""
+    Measured (2 parts, the light settings below): scale 0.9785e-3 (the poses differ), IoU
+    0.923 and 0.918, joined 0.929 and 0.842 (the defaults: 0.923, 0.904; 0.960, 0.914);
+    the threshold 0.75 is 0.09 below the worst."""
     torch = pytest.importorskip("torch")
-    from specgeo.inverse import join_parts
-
     torch.manual_seed(0)
     full = tube[1]
     template = Mesh(tube[2].vertices * 1000.0, tube[2].faces)
     cut = cut_parts(full, geodesic_cells(full, 2))
-    joined = join_parts(template, [m for m, _ in cut])
+    joined = join_parts(template, [m for m, _ in cut], k=12, steps=25, n_balls=12, modes=8)
     assert joined.scale == pytest.approx(1e-3, rel=0.05)
     b = mass_matrix(joined.template, "lumped").diagonal()
     for i, (_, used) in enumerate(cut):
@@ -135,5 +147,3 @@ def test_join_localizes_parts_on_a_template_in_other_units(tube):
         assert region_iou(joined.memberships[i], truth, b) > 0.75
         assert region_iou(joined.regions[i], truth, b) > 0.75
     assert not (joined.regions.sum(axis=0) > 1).any()              # joined parts are disjoint
-    with pytest.raises(InputError):
-        join_parts(template, [m for m, _ in cut], method="magic")
