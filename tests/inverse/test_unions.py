@@ -103,8 +103,6 @@ def test_bad_input(tube):
     with pytest.raises(InputError):
         union_spectrum([full], 1)
     with pytest.raises(InputError):
-        union_spectrum([full], 10, area=2 * full.area)
-    with pytest.raises(InputError):
         cut_parts(full, np.zeros(full.n_faces - 1, int))
     with pytest.raises(InputError):
         cut_parts(full, np.full(full.n_faces, -1))

@@ -25,13 +25,15 @@ cut length), so the mean of the two bounds,
 cancels the cuts' boundary terms, and the estimate is λ̂_j = min{λ : N̂_U(λ) ≥ j}.  For two
 mirror-image halves of a mirror-symmetric mesh this is exact: the union's eigenfunctions are
 even (Neumann on each half) or odd (Dirichlet), each counted once.  Parts that overlap
-rather than tile over-count the overlap; give the union's area (e.g. measured on the joined
-regions of :func:`join_parts`) and N̂ is scaled by A_U/Σ A_i, the ratio of the leading Weyl
-terms.  A part without boundary is its own union (N^D = N^N).
+rather than tile over-count the overlap (measured in docs/inverse.md: with views 9 % and
+16 % larger than a 2-cell tiling of a FAUST body the error grows from 5 % to 7 % and 11 %;
+rescaling N̂ by the true A_U/Σ A_i made it worse, 14 % and 16 %, so it is not offered).
+A part without boundary is its own union (N^D = N^N).
 
 The union spectrum then fixes the scale of a full **template** (a shape of the same class
-in any units: λ(sX) = λ(X)/s², s from the least-squares fit of log eigenvalues, which the
-largest part or the sum-of-areas Weyl law get wrong), and each part is localized on the
+in any units: λ(sX) = λ(X)/s², s from the least-squares fit of log eigenvalues; for a
+tiling the area ratio √(Σ A_i/A_T) is the alternative, the two compared in docs/inverse.md),
+and each part is localized on the
 scaled template by Hamiltonian spectrum alignment (Rampini et al. 2019,
 :func:`~specgeo.inverse.localization.localize`) or by partial functional maps (Rodolà et
 al. 2017, :func:`~specgeo.correspondence.partial.match_partial`), or both (the partial
@@ -69,7 +71,7 @@ class UnionSpectrum:
     weyl : ndarray (k,)
         the sum-of-areas Weyl prediction 4π(j − 1)/Σ A_i (a baseline).
     area : float
-        the union's area used (Σ A_i unless given).
+        the union's area, Σ A_i (exact for a tiling).
     part_areas : ndarray (p,)
     """
 
@@ -182,10 +184,9 @@ def _spectrum(mesh: Mesh, k: int, boundary: str, mass: str) -> np.ndarray:
     return eigenbasis(cotan_laplacian(mesh, mass=mass, boundary=boundary), k).eigenvalues
 
 
-def union_spectrum(parts, k: int = 30, *, area: float | None = None,
-                   mass: str = "lumped") -> UnionSpectrum:
+def union_spectrum(parts, k: int = 30, *, mass: str = "lumped") -> UnionSpectrum:
     """The first ``k`` eigenvalues of the union of ``parts`` by Dirichlet–Neumann
-    bracketing (module docstring): λ̂_j = min{λ : ½ Σ_i (N_i^D(λ) + N_i^N(λ))·A_U/ΣA_i ≥ j}.
+    bracketing (module docstring): λ̂_j = min{λ : ½ Σ_i (N_i^D(λ) + N_i^N(λ)) ≥ j}.
 
     Parameters
     ----------
@@ -193,8 +194,6 @@ def union_spectrum(parts, k: int = 30, *, area: float | None = None,
         the parts, in the same units, tiling a closed union (every boundary edge a cut).
     k : int
         eigenvalues of the union (the zero eigenvalue included).
-    area : float, optional
-        the union's area, for parts that overlap (default Σ A_i: a tiling).
     mass : ``"lumped"`` (default; the bracketing is then exact for the discretization too)
         or ``"fem"``.
 
@@ -205,7 +204,7 @@ def union_spectrum(parts, k: int = 30, *, area: float | None = None,
     Raises
     ------
     InputError
-        no parts, a part that is not a Mesh, ``k`` < 2, or ``area`` not in (0, Σ A_i].
+        no parts, a part that is not a Mesh, or ``k`` < 2.
     PartialShapeError
         a part too small for the eigenvalues the union needs.
     """
@@ -216,10 +215,6 @@ def union_spectrum(parts, k: int = 30, *, area: float | None = None,
         raise InputError(f"k must be an integer ≥ 2, got {k!r}")
     areas = np.array([p.area for p in parts], dtype=np.float64)
     total = float(areas.sum())
-    area = total if area is None else float(area)
-    if not (np.isfinite(area) and 0 < area <= total * (1 + 1e-9)):
-        raise InputError(f"area must be in (0, {total:.6g}] (the parts' total), got {area}")
-    weight = 0.5 * area / total
     count = k + 10
     while True:
         neumann, dirichlet = [], []
@@ -232,7 +227,7 @@ def union_spectrum(parts, k: int = 30, *, area: float | None = None,
                              if len(part.boundary_edges) else neumann[-1])
         merged = np.concatenate(neumann + dirichlet)
         order = np.argsort(merged, kind="stable")
-        cumulative = weight * np.arange(1, len(merged) + 1)
+        cumulative = 0.5 * np.arange(1, len(merged) + 1)
         position = np.searchsorted(cumulative, np.arange(1, k + 1) - 1e-9)
         # every part's counting function must be complete up to the estimate's last value
         reach = min(min(s[-1] for s in neumann), min(s[-1] for s in dirichlet))
@@ -249,7 +244,7 @@ def union_spectrum(parts, k: int = 30, *, area: float | None = None,
     if len(upper) < k:
         raise SpectrumError(f"the parts' Dirichlet spectra give {len(upper)} < k = {k} values")
     weyl = 4 * np.pi * np.arange(k) / total
-    return UnionSpectrum(estimate, lower, upper, weyl, area, areas)
+    return UnionSpectrum(estimate, lower, upper, weyl, total, areas)
 
 
 def fit_scale(eigenvalues, target) -> float:
