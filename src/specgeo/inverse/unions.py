@@ -27,7 +27,8 @@ mirror-image halves of a mirror-symmetric mesh this is exact: the union's eigenf
 even (Neumann on each half) or odd (Dirichlet), each counted once.  Parts that overlap
 rather than tile over-count the overlap (measured in docs/inverse.md: with views 9 % and
 16 % larger than a 2-cell tiling of a FAUST body the error grows from 5 % to 7 % and 11 %;
-rescaling N̂ by the true A_U/Σ A_i made it worse, 14 % and 16 %, so it is not offered).
+rescaling N̂ by the true A_U/Σ A_i made it worse, 14 % and 16 %, as in 5 of the 8
+measured cases, so it is not offered).
 A part without boundary is its own union (N^D = N^N).
 
 The union spectrum then fixes the scale of a full **template** (a shape of the same class
