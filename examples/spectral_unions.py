@@ -60,7 +60,7 @@ def spectra_rows(name, full, counts):
 def localization(name, full, template, p, mirror=None):
     cut = cut_parts(full, geodesic_cells(full, p))
     parts = [m for m, _ in cut]
-    joined = join_parts(template, parts)
+    joined = join_parts(template, parts, union_spectrum(parts, K))
     b = mass_matrix(joined.template, "lumped").diagonal()
     true_scale = np.sqrt(full.area / template.area)
     for i, (part, used) in enumerate(cut):
@@ -78,17 +78,9 @@ def localization(name, full, template, p, mirror=None):
     return joined, parts, _spectrum(full, K, "neumann", "lumped")
 
 
-print("| shape | parts | union estimate | Weyl, Σ areas | largest part | merged Neumann | "
-      "merged Dirichlet | bounds hold |\n|---|---|---|---|---|---|---|---|")
-tubes = tube_poses(3, count=40)
-spectra_rows(f"tube ({tubes[1].n_vertices} v)", tubes[1], (2, 3, 4, 6))
 bodies = {n: read_mesh(DATA / f"tr_reg_{n}.off") for n in ("000", "010", "013", "021", "032", "043")
           if (DATA / f"tr_reg_{n}.off").exists()}
-for n in ("010", "021", "032", "043"):
-    if n in bodies:
-        spectra_rows(f"FAUST {n}", bodies[n], (2, 3, 4, 6))
-
-print("\n| shape | part | area | IoU | IoU joined | IoU up to mirror | joined, up to mirror |"
+print("| shape | part | area | IoU | IoU joined | IoU up to mirror | joined, up to mirror |"
       "\n|---|---|---|---|---|---|---|")
 small = tube_poses(3, count=16)
 cases = [("tube", *localization("tube", small[1], Mesh(small[2].vertices * 1e3, small[2].faces), 3),
@@ -103,12 +95,19 @@ if {"000", "010", "013"} <= set(bodies):
 else:
     print(f"{DATA} not found: FAUST skipped")
 
+print("\n| shape | parts | union estimate | Weyl, Σ areas | largest part | merged Neumann | "
+      "merged Dirichlet | bounds hold |\n|---|---|---|---|---|---|---|---|")
+tubes = tube_poses(3, count=40)
+spectra_rows(f"tube ({tubes[1].n_vertices} v)", tubes[1], (2, 3, 4, 6))
+for n in ("010", "021", "032", "043"):
+    if n in bodies:
+        spectra_rows(f"FAUST {n}", bodies[n], (2, 3, 4, 6))
+
 fig = Figure(figsize=(5 * len(cases), 8), dpi=100)
 FigureCanvasAgg(fig)
 axes = fig.subplots(2, len(cases), squeeze=False)
 for col, (name, joined, parts, truth, full) in enumerate(cases):
-    big = full.n_vertices > 5000
-    view = [(10, -90)] if big else [(60, -90)]
+    view = [(10, -90)] if full.n_vertices > 5000 else [(60, -90)]
     f = render(joined.template, joined.labels.astype(float), views=view, size=(420, 360),
                title=f"{name}: parts joined on the template", cmap="tab10", vmin=-1, vmax=9,
                colorbar=False)

@@ -32,7 +32,7 @@ measured cases, so it is not offered).
 A part without boundary is its own union (N^D = N^N).
 
 The union spectrum then fixes the scale of a full **template** (a shape of the same class
-in any units: λ(sX) = λ(X)/s², s from the least-squares fit of log eigenvalues; for a
+in any units: λ(sX) = λ(X)/s², s from the median ratio of the eigenvalues; for a
 tiling the area ratio √(Σ A_i/A_T) is the alternative, the two compared in docs/inverse.md),
 and each part is localized on the
 scaled template by Hamiltonian spectrum alignment (Rampini et al. 2019,
@@ -250,8 +250,10 @@ def union_spectrum(parts, k: int = 30, *, mass: str = "lumped") -> UnionSpectrum
 
 def fit_scale(eigenvalues, target) -> float:
     """The factor s that brings a shape with ``eigenvalues`` to the ``target`` spectrum,
-    λ_j(sX) = λ_j(X)/s²: s = exp(½·mean_j log(λ_j/μ_j)) over the positive pairs (the
-    least-squares fit of log eigenvalues).
+    λ_j(sX) = λ_j(X)/s²: s = exp(½·median_j log(λ_j/μ_j)) over the positive pairs.  The
+    median, not the least-squares mean, because a union estimate's lowest eigenvalues can
+    be far off (docs/inverse.md; tube template, 3 parts: s within 2.4 % of the area ratio,
+    the mean 5.8 %).
 
     Raises
     ------
@@ -267,7 +269,7 @@ def fit_scale(eigenvalues, target) -> float:
                                                                               1e-300))
     if not use.any():
         raise SpectrumError("no positive eigenvalue pair to fit a scale")
-    return float(np.exp(0.5 * np.mean(np.log(lam[use] / mu[use]))))
+    return float(np.exp(0.5 * np.median(np.log(lam[use] / mu[use]))))
 
 
 def join_parts(template: Mesh, parts, union: UnionSpectrum | None = None, *, k: int = 20,
