@@ -128,7 +128,7 @@ def test_union_spectrum_follows_the_units(tube, scale):
 def test_join_localizes_parts_on_a_template_in_other_units(tube):
     """Parts of one pose, template = another pose in millimetres: the union spectrum brings
     the template to the parts' units, Hamiltonian localization places each part.
-    Measured (2 parts, the light settings below): scale 0.9785e-3 (the poses differ), IoU
+    Measured (2 parts, the light settings below): scale 0.979e-3 (the poses differ), IoU
     0.923 and 0.918, joined 0.929 and 0.842 (the defaults: 0.923, 0.904; 0.960, 0.914);
     the threshold 0.75 is 0.09 below the worst."""
     torch = pytest.importorskip("torch")
