@@ -226,24 +226,21 @@ def union_spectrum(parts, k: int = 30, *, mass: str = "lumped") -> UnionSpectrum
             neumann.append(_spectrum(part, kk, "neumann", mass))
             dirichlet.append(_spectrum(part, kk, "dirichlet", mass)
                              if len(part.boundary_edges) else neumann[-1])
-        merged = np.concatenate(neumann + dirichlet)
-        order = np.argsort(merged, kind="stable")
-        cumulative = 0.5 * np.arange(1, len(merged) + 1)
-        position = np.searchsorted(cumulative, np.arange(1, k + 1) - 1e-9)
-        # every part's counting function must be complete up to the estimate's last value
+        merged = np.sort(np.concatenate(neumann + dirichlet))
+        position = np.searchsorted(0.5 * np.arange(1, len(merged) + 1), np.arange(1, k + 1) - 1e-9)
+        lower = np.sort(np.concatenate(neumann))[:k]
+        upper = np.sort(np.concatenate(dirichlet))[:k]
+        # every part's counting functions must be complete up to the last value used
         reach = min(min(s[-1] for s in neumann), min(s[-1] for s in dirichlet))
-        if position[-1] < len(merged) and merged[order[position[-1]]] <= reach:
+        if position[-1] < len(merged) and len(upper) == k and \
+                max(merged[position[-1]], upper[-1]) <= reach:
             break
         if count >= max(p.n_vertices for p in parts):
             raise PartialShapeError(f"the parts have too few vertices for k = {k} union "
                                     "eigenvalues")
         count *= 2
-    estimate = merged[order[position]]
+    estimate = merged[position]
     estimate[0] = 0.0
-    lower = np.sort(np.concatenate(neumann))[:k]
-    upper = np.sort(np.concatenate(dirichlet))[:k]
-    if len(upper) < k:
-        raise SpectrumError(f"the parts' Dirichlet spectra give {len(upper)} < k = {k} values")
     weyl = 4 * np.pi * np.arange(k) / total
     return UnionSpectrum(estimate, lower, upper, weyl, total, areas)
 
