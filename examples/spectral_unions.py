@@ -109,7 +109,7 @@ axes = fig.subplots(2, len(cases), squeeze=False)
 for col, (name, joined, parts, truth, full) in enumerate(cases):
     view = [(10, -90)] if full.n_vertices > 5000 else [(60, -90)]
     f = render(joined.template, joined.labels.astype(float), views=view, size=(420, 360),
-               title=f"{name}: parts joined on the template", cmap="tab10", vmin=-1, vmax=9,
+               title=f"{name}: joined parts on the template (blue: none)", cmap="tab10", vmin=-1, vmax=9,
                colorbar=False)
     f.canvas.draw()
     axes[0, col].imshow(np.asarray(f.canvas.buffer_rgba()))
@@ -122,7 +122,7 @@ for col, (name, joined, parts, truth, full) in enumerate(cases):
     ax.fill_between(j, joined.union.lower, joined.union.upper, color="r", alpha=0.12,
                     label="Neumann / Dirichlet bounds")
     for i, part in enumerate(parts):
-        ax.plot(j, _spectrum(part, K, "neumann", "lumped"), lw=0.8, color=f"C{i + 2}",
+        ax.plot(j, _spectrum(part, K, "neumann", "lumped"), lw=0.8, color=f"C{i + 1}",
                 label=f"part {i} (Neumann)")
     ax.set_ylim(0, 1.3 * truth[-1])
     ax.set_xlabel("j")
