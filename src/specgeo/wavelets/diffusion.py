@@ -36,6 +36,8 @@ import scipy.linalg as sla
 from ..mesh.core import Mesh
 
 KINDS = ("heat", "random_walk")
+#: how each level's bases are factored (:func:`diffusion_wavelets`)
+METHODS = ("local", "householder")
 #: at most this many levels (T^{2^40}) when ``levels`` is not given
 MAX_LEVELS = 40
 
@@ -134,8 +136,18 @@ class DiffusionWavelets:
         return phi @ (self.powers[j] @ self.inner(phi, np.asarray(f, dtype=np.float64)))
 
 
+def _localized_basis(A: np.ndarray, rank: int) -> np.ndarray:
+    """Orthonormal basis of the span of ``rank`` columns of A chosen by column-pivoted QR
+    (``A Π = Q R``, greedy largest residual norm), orthonormalized symmetrically: the polar
+    factor ``U Vᵀ`` of ``C = A Π[:, :rank] = U Σ Vᵀ``, the orthonormal set nearest the
+    columns (Löwdin), which keeps localized columns localized."""
+    piv = sla.qr(A, mode="r", pivoting=True)[1]
+    U, _, Vt = np.linalg.svd(A[:, piv[:rank]], full_matrices=False)
+    return U @ Vt
+
+
 def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
-                       min_dimension: int = 1) -> DiffusionWavelets:
+                       min_dimension: int = 1, method: str = "local") -> DiffusionWavelets:
     """Diffusion wavelets of a symmetric diffusion matrix (module docstring).
 
     Parameters
@@ -146,6 +158,10 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
     levels : the number of levels J (default: until the dimension reaches
         ``min_dimension``, at most ``MAX_LEVELS``).
     min_dimension : stop when a scaling space is this small.
+    method : ``"local"`` (the paper's): the wavelets are the pivoted QR of the columns of
+        the complement projector ``I − Q̃Q̃ᵀ``, localized like the scaling functions;
+        ``"householder"``: the trailing columns ``Q[:, n_{j+1}:]`` of the scaling QR, an
+        orthonormal but spatially unstructured basis of the same space ``V_j ⊖ V_{j+1}``.
 
     Returns
     -------
@@ -155,7 +171,8 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
     ------
     ValueError
         For a non-square or asymmetric S, weights of the wrong shape or not positive,
-        ``eps`` outside (0, 1), or a spectrum outside [0, 1] (beyond ``eps``).
+        ``eps`` outside (0, 1), a spectrum outside [0, 1] (beyond ``eps``) or an unknown
+        method.
     """
     S = np.asarray(S, dtype=np.float64)
     w = np.asarray(weights, dtype=np.float64)
@@ -166,6 +183,8 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
         raise ValueError("weights must be a finite, positive 1-D array")
     if not 0 < eps < 1:
         raise ValueError(f"eps must be in (0, 1), got {eps}")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if not np.allclose(S, S.T, atol=1e-12 * max(1.0, np.abs(S).max())):
         raise ValueError("S must be symmetric (a self-adjoint diffusion operator)")
     top = sla.eigvalsh(S, subset_by_index=[n - 1, n - 1])[0]
@@ -177,10 +196,15 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
     A = S
     target = MAX_LEVELS if levels is None else int(levels)
     while len(wavelets) < target and A.shape[0] > min_dimension:
-        Q, R, _ = sla.qr(A, pivoting=True)
-        rank = max(1, int(np.count_nonzero(np.abs(np.diag(R)) > eps)))
-        keep = Q[:, :rank]
-        wavelets.append(phi @ Q[:, rank:])
+        if method == "householder":
+            Q, R, _ = sla.qr(A, pivoting=True)
+            rank = max(1, int(np.count_nonzero(np.abs(np.diag(R)) > eps)))
+            keep, complement = Q[:, :rank], Q[:, rank:]
+        else:
+            rank = max(1, int(np.count_nonzero(np.abs(sla.eigvalsh(A)) > eps)))
+            keep = _localized_basis(A, rank)
+            complement = _localized_basis(np.eye(len(A)) - keep @ keep.T, len(A) - rank)
+        wavelets.append(phi @ complement)
         phi = phi @ keep
         half = keep.T @ A                        # [T^{2^j}] from Φ_j to Φ_{j+1}
         A = half @ half.T                        # [T^{2^{j+1}}]_{Φ_{j+1}}
