@@ -1,21 +1,24 @@
 """Diffusion wavelets (Coifman & Maggioni 2006): orthonormal nested bases, exact
 reconstruction, compressed dyadic powers within their ε bound, and dimensions that follow the
-numerical rank #{μ^{2^j} > ε} of the powers."""
+numerical rank #{μ^{2^j} > ε} of the powers — for both factorizations; the local one keeps
+the vertex deltas at a full-rank level and is better localized than the Householder one."""
 
 import numpy as np
 import pytest
 
 from specgeo.datasets import bent_sheet, icosphere
-from specgeo.wavelets.diffusion import diffusion_operator, diffusion_wavelets
+from specgeo.wavelets.diffusion import METHODS, diffusion_operator, diffusion_wavelets
 
 EPS = 1e-6
 
 
-@pytest.fixture(scope="module", params=["heat", "random_walk"])
+@pytest.fixture(scope="module", params=[(kind, method) for kind in ("heat", "random_walk")
+                                        for method in METHODS], ids=str)
 def tree(request):
-    mesh = icosphere(2) if request.param == "heat" else bent_sheet(n=12)
-    S, w = diffusion_operator(mesh, request.param)
-    return S, w, diffusion_wavelets(S, w, eps=EPS)
+    kind, method = request.param
+    mesh = icosphere(2) if kind == "heat" else bent_sheet(n=12)
+    S, w = diffusion_operator(mesh, kind)
+    return S, w, diffusion_wavelets(S, w, eps=EPS, method=method)
 
 
 def _gram(w, a, b):
@@ -71,6 +74,41 @@ def test_smooth_functions_live_on_coarse_levels(tree):
     assert np.sqrt(np.sum(w * residual**2)) < 1e3 * EPS        # measured 2e-8 (heat), 4e-9 (walk)
 
 
+def test_local_bases_keep_the_deltas_at_a_full_rank_level():
+    """At t₀ = h² the first power has full numerical rank, and the polar factor of the
+    (positive definite) columns of S is the identity: V_1 = V_0 with the same delta basis."""
+    S, w = diffusion_operator(icosphere(2), "heat")
+    dw = diffusion_wavelets(S, w, eps=EPS, levels=2)
+    assert dw.dimensions[:2] == [len(w), len(w)] and dw.wavelets[0].shape[1] == 0
+    np.testing.assert_allclose(dw.scaling[1], dw.scaling[0], atol=1e-12)
+
+
+def _median_spread(mesh, w, bases):
+    """Median RMS Euclidean radius of each (vertex) function about its largest entry."""
+    energy = w[:, None] * bases**2
+    peaks = mesh.vertices[np.argmax(energy, axis=0)]                       # (q, 3)
+    d2 = ((mesh.vertices[:, None, :] - peaks[None]) ** 2).sum(axis=2)       # (n, q)
+    return float(np.median(np.sqrt((d2 * energy).sum(axis=0) / energy.sum(axis=0))))
+
+
+def test_local_bases_are_better_localized_than_householder():
+    """icosphere(2) (radius 1; a delocalized function has spread ≈ √2): measured median
+    spreads of Φ_2, Φ_3 = 0.09, 0.53 (local) vs 0.99, 1.40 (Householder) and of Ψ_1, Ψ_2 =
+    0.22, 0.39 vs 0.23, 1.20."""
+    mesh = icosphere(2)
+    S, w = diffusion_operator(mesh, "heat")
+    local, house = (diffusion_wavelets(S, w, eps=EPS, levels=4, method=m)
+                    for m in ("local", "householder"))
+    assert local.dimensions == house.dimensions
+    for j in (2, 3):
+        assert _median_spread(mesh, w, local.scaling[j]) < 0.6 * _median_spread(
+            mesh, w, house.scaling[j])
+    assert _median_spread(mesh, w, local.wavelets[2]) < 0.6 * _median_spread(
+        mesh, w, house.wavelets[2])
+    # the Householder wavelets beyond the first compressed level are spread over the sphere
+    assert _median_spread(mesh, w, house.wavelets[2]) > 1.0
+
+
 def test_bad_input():
     S, w = diffusion_operator(icosphere(1), "heat")
     with pytest.raises(ValueError, match="symmetric"):
@@ -79,5 +117,7 @@ def test_bad_input():
         diffusion_wavelets(2.0 * S, w)
     with pytest.raises(ValueError, match="weights"):
         diffusion_wavelets(S, -w)
+    with pytest.raises(ValueError, match="method"):
+        diffusion_wavelets(S, w, method="sparse")
     with pytest.raises(ValueError, match="kind"):
         diffusion_operator(icosphere(1), "wave")

@@ -6,7 +6,8 @@ NumPy only:
   (heat-trace asymptotics, Weyl's law);
 * :mod:`.localized_harmonics` — a basis localized on a region, orthogonal to a global one
   (Melzi et al. 2018);
-* :mod:`.metric` — the metric (edge lengths) from eigenvalues and eigenfunctions.
+* :mod:`.metric` — the metric (edge lengths) from eigenvalues and eigenfunctions;
+* :mod:`.embedding` — the coordinates: that metric embedded nearest a template.
 
 With PyTorch (the optional extra ``specgeo[torch]``), imported on first use:
 
@@ -27,6 +28,7 @@ from ..correspondence.evaluation import region_iou
 from ..mesh import partial_shape
 from .localized_harmonics import localized_harmonics
 from .metric import MetricResult, metric_from_eigenpairs, metric_from_operator
+from .embedding import EmbeddingResult, embedding_from_eigenpairs, embedding_from_metric
 
 _TORCH = {
     "SpectralProblem": "spectra", "cluster_mean": "spectra",
@@ -38,7 +40,8 @@ _TORCH = {
 
 __all__ = ["HeardInvariants", "hear", "heat_trace", "heat_trace_invariants", "weyl_invariants",
            "corner_constant", "eigenvalues_needed", "localized_harmonics", "MetricResult",
-           "metric_from_eigenpairs", "metric_from_operator", "partial_shape", "region_iou",
+           "metric_from_eigenpairs", "metric_from_operator", "EmbeddingResult",
+           "embedding_from_eigenpairs", "embedding_from_metric", "partial_shape", "region_iou",
            *_TORCH]
 
 

@@ -41,6 +41,9 @@ from .metric import MetricResult, edge_lengths, metric_from_eigenpairs
 
 #: a fit whose largest relative edge-length misfit exceeds this is reported with a warning
 LENGTH_TOLERANCE = 1e-3
+#: inner least-squares tolerances of each Gauss–Newton step (the default, inexact steps need
+#: ~20× more iterations on the nearly singular rigid directions)
+LSMR = {"atol": 1e-12, "btol": 1e-12}
 
 
 @dataclass
@@ -131,8 +134,8 @@ def embedding_from_metric(mesh: Mesh, lengths, initial=None, *, damping: float =
                          f"shape {x0.shape}")
     problem = _Stress(mesh.edges, lengths, x0.ravel(), damping)
     fit = least_squares(problem, x0.ravel(), jac=problem.jacobian, method="trf",
-                        tr_solver="lsmr", max_nfev=max_nfev, xtol=1e-14, ftol=1e-14,
-                        gtol=1e-14)
+                        tr_solver="lsmr", tr_options=LSMR, max_nfev=max_nfev, xtol=1e-14,
+                        ftol=1e-14, gtol=1e-14)
     if not np.isfinite(fit.x).all():
         raise ConvergenceError("the embedding fit diverged")
     X = fit.x.reshape(-1, 3)

@@ -4,26 +4,38 @@ Harmonic Analysis 21(1), 2006).
 A diffusion operator ``T`` (self-adjoint, spectrum in ``[0, 1]``) and its dyadic powers
 ``T, T², T⁴, …, T^{2^j}`` have ranges of decreasing numerical rank.  Starting from the
 vertex (delta) basis ``Φ₀``, level j keeps an orthonormal basis ``Φ_{j+1}`` of the range of
-``T^{2^j}`` represented on ``Φ_j`` to precision ε, by a rank-revealing (column-pivoted) QR::
+``A_j = [T^{2^j}]_{Φ_j}`` to precision ε, ``n_{j+1} = #{|μ(A_j)| > ε}`` functions::
 
-    [T^{2^j}]_{Φ_j}  Π = Q R,   Φ_{j+1} = Φ_j Q[:, :n_{j+1}],   n_{j+1} = #{|R_ii| > ε}
-    [T^{2^{j+1}}]_{Φ_{j+1}} = (Q̃ᵀ [T^{2^j}]_{Φ_j}) (Q̃ᵀ [T^{2^j}]_{Φ_j})ᵀ       (Q̃ = Q[:, :n_{j+1}])
+    Φ_{j+1} = Φ_j Q̃,        [T^{2^{j+1}}]_{Φ_{j+1}} = (Q̃ᵀ A_j)(Q̃ᵀ A_j)ᵀ
 
 so the scaling spaces are nested, ``V_{j+1} = span Φ_{j+1} ⊂ V_j``, and the wavelets
-``Ψ_j = Φ_j Q[:, n_{j+1}:]`` are an orthonormal basis of ``V_j ⊖ V_{j+1}``: together with the
-last scaling basis they form an orthonormal basis of all functions,
-``f = Σ_j Ψ_j Ψ_jᵀ f + Φ_J Φ_Jᵀ f``.  ``n_{j+1}`` follows the numerical rank of
-``T^{2^j}``, i.e. about ``#{μ_i^{2^j} > ε}`` for the eigenvalues μ of T, and each level
-introduces an error ≤ ε·√n_j in the compressed power (so ≤ (2^j − 1)·ε·√n in
-``[T^{2^j}]`` after j levels: squaring doubles earlier errors).
+``Ψ_j = Φ_j Q̃⊥`` are an orthonormal basis of ``V_j ⊖ V_{j+1}``: together with the last
+scaling basis they form an orthonormal basis of all functions,
+``f = Σ_j Ψ_j Ψ_jᵀ f + Φ_J Φ_Jᵀ f``.  Each level introduces an error ≤ ε·√n_j in the
+compressed power (so ≤ (2^j − 1)·ε·√n in ``[T^{2^j}]`` after j levels: squaring doubles
+earlier errors).  How Q̃ and Q̃⊥ are chosen decides how *localized* the functions are
+(``method``):
+
+* ``"local"`` (default; the locality that the paper's local, pivoted Gram–Schmidt is for;
+  here by dense factorizations): the n_{j+1}
+  columns of ``A_j`` that a column-pivoted QR ``A_j Π = Q R`` picks first (greedy largest
+  residual: spread-out bumps of the diffusion at scale 2^j), orthonormalized symmetrically,
+  ``Q̃ = U Vᵀ`` for ``A_j Π̃ = U Σ Vᵀ`` (Löwdin: the orthonormal set nearest the columns, so
+  localized columns stay localized; a full-rank level keeps its basis); ``Q̃⊥`` the same
+  construction on the columns of the complement projector ``I − Q̃Q̃ᵀ``;
+* ``"householder"``: ``Q̃ = Q[:, :n_{j+1}]``, ``Q̃⊥ = Q[:, n_{j+1}:]`` of the Householder QR
+  (``n_{j+1} = #{|R_ii| > ε}``): spaces of the same dimensions (to a few), but
+  Gram–Schmidt of hundreds of overlapping columns and an unstructured complement spread
+  the functions over the shape.
 
 On a mesh functions are compared in the inner product of the lumped mass ``w`` (vertex
 areas); with ``S = W^{1/2} T W^{-1/2}`` symmetric, the bases are computed for ``S`` and
 returned as vertex functions ``W^{-1/2}·(…)``, orthonormal in ``⟨f, g⟩ = Σ w f g``.  Two
 operators (:func:`diffusion_operator`): the heat semigroup ``exp(−t L̃)`` (lumped cotangent
 Laplacian), or the lazy normalized random walk ``(I + D^{-1/2} A D^{-1/2})/2`` of the
-mesh graph (weights = degrees).  The QR is dense (O(n³) for the first level), as in the
-paper's dense variant; use meshes up to a few thousand vertices.
+mesh graph (weights = degrees).  The factorizations are dense (O(n³) for the first level):
+the functions are localized, but stored as dense arrays, without the paper's sparse
+arithmetic; use meshes up to a few thousand vertices.
 """
 
 from __future__ import annotations
@@ -140,9 +152,11 @@ def _localized_basis(A: np.ndarray, rank: int) -> np.ndarray:
     """Orthonormal basis of the span of ``rank`` columns of A chosen by column-pivoted QR
     (``A Π = Q R``, greedy largest residual norm), orthonormalized symmetrically: the polar
     factor ``U Vᵀ`` of ``C = A Π[:, :rank] = U Σ Vᵀ``, the orthonormal set nearest the
-    columns (Löwdin), which keeps localized columns localized."""
+    columns (Löwdin), which keeps localized columns localized.  The chosen columns keep
+    their order, so a full-rank level keeps its basis (the polar factor of a positive
+    definite matrix is the identity)."""
     piv = sla.qr(A, mode="r", pivoting=True)[1]
-    U, _, Vt = np.linalg.svd(A[:, piv[:rank]], full_matrices=False)
+    U, _, Vt = np.linalg.svd(A[:, np.sort(piv[:rank])], full_matrices=False)
     return U @ Vt
 
 
