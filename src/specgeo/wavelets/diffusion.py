@@ -16,13 +16,15 @@ compressed power (so ≤ (2^j − 1)·ε·√n in ``[T^{2^j}]`` after j levels: 
 earlier errors).  How Q̃ and Q̃⊥ are chosen decides how *localized* the functions are
 (``method``):
 
-* ``"local"`` (default; the locality that the paper's local, pivoted Gram–Schmidt is for;
-  here by dense factorizations): the n_{j+1}
-  columns of ``A_j`` that a column-pivoted QR ``A_j Π = Q R`` picks first (greedy largest
-  residual: spread-out bumps of the diffusion at scale 2^j), orthonormalized symmetrically,
-  ``Q̃ = U Vᵀ`` for ``A_j Π̃ = U Σ Vᵀ`` (Löwdin: the orthonormal set nearest the columns, so
-  localized columns stay localized; a full-rank level keeps its basis); ``Q̃⊥`` the same
-  construction on the columns of the complement projector ``I − Q̃Q̃ᵀ``;
+* ``"local"`` (default; the locality that the paper's local, pivoted Gram–Schmidt is for,
+  here by dense factorizations): the n_{j+1} columns of ``A_j`` that a column-pivoted QR
+  ``A_j Π = Q R`` picks first (greedy largest residual: spread-out bumps of the diffusion
+  at scale 2^j), orthonormalized symmetrically, ``Q̃ = U Vᵀ`` for ``A_j Π̃ = U Σ Vᵀ``
+  (Löwdin, "On the non-orthogonality problem connected with the use of atomic wave
+  functions in the theory of molecules and crystals", J. Chem. Phys. 1950: the orthonormal
+  set nearest the columns, so localized columns stay localized; a full-rank level keeps
+  its basis); ``Q̃⊥`` the same construction on the columns of the complement projector
+  ``I − Q̃Q̃ᵀ``;
 * ``"householder"``: ``Q̃ = Q[:, :n_{j+1}]``, ``Q̃⊥ = Q[:, n_{j+1}:]`` of the Householder QR
   (``n_{j+1} = #{|R_ii| > ε}``): spaces of the same dimensions (to a few), but
   Gram–Schmidt of hundreds of overlapping columns and an unstructured complement spread
