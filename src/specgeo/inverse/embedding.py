@@ -19,6 +19,11 @@ recovered shape is the embedding *nearest a template* ``X₀``.  Two steps:
    from ``X₀``; the small damping δ picks the rigid motion (and any flex the lengths leave
    free) closest to the template.
 
+Everything hinges on the template being in the basin of the true embedding (measured in
+docs/inverse.md: exact to 1e-10 on a bumpy sphere from the unit sphere; 19× closer but not
+exact from a straight to a bent tube, whose exact lengths admit a near-flex; no progress on
+a FAUST body from another subject's pose).
+
 This is the "shape from Laplacian" inverse problem of the EG 2022 tutorial "Inverse
 computational spectral geometry" (Rodolà, Cosmo, Ovsjanikov, Rampini, Melzi, Marin), posed
 with the eigenfunctions known, in contrast to isospectralization from eigenvalues alone
