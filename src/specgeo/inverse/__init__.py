@@ -7,6 +7,7 @@ NumPy only:
 * :mod:`.localized_harmonics` — a basis localized on a region, orthogonal to a global one
   (Melzi et al. 2018);
 * :mod:`.metric` — the metric (edge lengths) from eigenvalues and eigenfunctions;
+* :mod:`.embedding` — the coordinates: that metric embedded nearest a template;
 * :mod:`.unions` — the spectrum of a union of parts by Dirichlet–Neumann bracketing, and
   the parts localized on a template and joined (after Moschella et al. 2022; its
   Hamiltonian route needs PyTorch, imported on call).
@@ -33,6 +34,7 @@ from ..errors import MissingDependencyError
 from ..mesh import partial_shape
 from .localized_harmonics import localized_harmonics
 from .metric import MetricResult, metric_from_eigenpairs, metric_from_operator
+from .embedding import EmbeddingResult, embedding_from_eigenpairs, embedding_from_metric
 from .unions import (JoinedParts, UnionSpectrum, cut_parts, fit_scale, geodesic_cells,
                      join_parts, union_spectrum)
 
@@ -52,7 +54,8 @@ _TORCH = {
 
 __all__ = ["HeardInvariants", "hear", "heat_trace", "heat_trace_invariants", "weyl_invariants",
            "corner_constant", "eigenvalues_needed", "localized_harmonics", "MetricResult",
-           "metric_from_eigenpairs", "metric_from_operator", "partial_shape", "region_iou",
+           "metric_from_eigenpairs", "metric_from_operator", "EmbeddingResult",
+           "embedding_from_eigenpairs", "embedding_from_metric", "partial_shape", "region_iou",
            "UnionSpectrum", "JoinedParts", "union_spectrum", "join_parts", "cut_parts",
            "geodesic_cells", "fit_scale",
            *_TORCH]

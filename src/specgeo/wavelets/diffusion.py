@@ -4,26 +4,40 @@ Harmonic Analysis 21(1), 2006).
 A diffusion operator ``T`` (self-adjoint, spectrum in ``[0, 1]``) and its dyadic powers
 ``T, T², T⁴, …, T^{2^j}`` have ranges of decreasing numerical rank.  Starting from the
 vertex (delta) basis ``Φ₀``, level j keeps an orthonormal basis ``Φ_{j+1}`` of the range of
-``T^{2^j}`` represented on ``Φ_j`` to precision ε, by a rank-revealing (column-pivoted) QR::
+``A_j = [T^{2^j}]_{Φ_j}`` to precision ε, ``n_{j+1} = #{|μ(A_j)| > ε}`` functions::
 
-    [T^{2^j}]_{Φ_j}  Π = Q R,   Φ_{j+1} = Φ_j Q[:, :n_{j+1}],   n_{j+1} = #{|R_ii| > ε}
-    [T^{2^{j+1}}]_{Φ_{j+1}} = (Q̃ᵀ [T^{2^j}]_{Φ_j}) (Q̃ᵀ [T^{2^j}]_{Φ_j})ᵀ       (Q̃ = Q[:, :n_{j+1}])
+    Φ_{j+1} = Φ_j Q̃,        [T^{2^{j+1}}]_{Φ_{j+1}} = (Q̃ᵀ A_j)(Q̃ᵀ A_j)ᵀ
 
 so the scaling spaces are nested, ``V_{j+1} = span Φ_{j+1} ⊂ V_j``, and the wavelets
-``Ψ_j = Φ_j Q[:, n_{j+1}:]`` are an orthonormal basis of ``V_j ⊖ V_{j+1}``: together with the
-last scaling basis they form an orthonormal basis of all functions,
-``f = Σ_j Ψ_j Ψ_jᵀ f + Φ_J Φ_Jᵀ f``.  ``n_{j+1}`` follows the numerical rank of
-``T^{2^j}``, i.e. about ``#{μ_i^{2^j} > ε}`` for the eigenvalues μ of T, and each level
-introduces an error ≤ ε·√n_j in the compressed power (so ≤ (2^j − 1)·ε·√n in
-``[T^{2^j}]`` after j levels: squaring doubles earlier errors).
+``Ψ_j = Φ_j Q̃⊥`` are an orthonormal basis of ``V_j ⊖ V_{j+1}``: together with the last
+scaling basis they form an orthonormal basis of all functions,
+``f = Σ_j Ψ_j Ψ_jᵀ f + Φ_J Φ_Jᵀ f``.  Each level introduces an error ≤ ε·√n_j in the
+compressed power (so ≤ (2^j − 1)·ε·√n in ``[T^{2^j}]`` after j levels: squaring doubles
+earlier errors).  How Q̃ and Q̃⊥ are chosen decides how *localized* the functions are
+(``method``):
+
+* ``"local"`` (default; the locality that the paper's local, pivoted Gram–Schmidt is for,
+  here by dense factorizations): the n_{j+1} columns of ``A_j`` that a column-pivoted QR
+  ``A_j Π = Q R`` picks first (greedy largest residual: spread-out bumps of the diffusion
+  at scale 2^j), orthonormalized symmetrically, ``Q̃ = U Vᵀ`` for ``A_j Π̃ = U Σ Vᵀ``
+  (Löwdin, "On the non-orthogonality problem connected with the use of atomic wave
+  functions in the theory of molecules and crystals", J. Chem. Phys. 1950: the orthonormal
+  set nearest the columns, so localized columns stay localized; a full-rank level keeps
+  its basis); ``Q̃⊥`` the same construction on the columns of the complement projector
+  ``I − Q̃Q̃ᵀ``;
+* ``"householder"``: ``Q̃ = Q[:, :n_{j+1}]``, ``Q̃⊥ = Q[:, n_{j+1}:]`` of the Householder QR
+  (``n_{j+1} = #{|R_ii| > ε}``): spaces of the same dimensions (to a few), but
+  Gram–Schmidt of hundreds of overlapping columns and an unstructured complement spread
+  the functions over the shape.
 
 On a mesh functions are compared in the inner product of the lumped mass ``w`` (vertex
 areas); with ``S = W^{1/2} T W^{-1/2}`` symmetric, the bases are computed for ``S`` and
 returned as vertex functions ``W^{-1/2}·(…)``, orthonormal in ``⟨f, g⟩ = Σ w f g``.  Two
 operators (:func:`diffusion_operator`): the heat semigroup ``exp(−t L̃)`` (lumped cotangent
 Laplacian), or the lazy normalized random walk ``(I + D^{-1/2} A D^{-1/2})/2`` of the
-mesh graph (weights = degrees).  The QR is dense (O(n³) for the first level), as in the
-paper's dense variant; use meshes up to a few thousand vertices.
+mesh graph (weights = degrees).  The factorizations are dense (O(n³) for the first level):
+the functions are localized, but stored as dense arrays, without the paper's sparse
+arithmetic; use meshes up to a few thousand vertices.
 """
 
 from __future__ import annotations
@@ -37,6 +51,8 @@ from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 
 KINDS = ("heat", "random_walk")
+#: how each level's bases are factored (:func:`diffusion_wavelets`)
+METHODS = ("local", "householder")
 #: at most this many levels (T^{2^40}) when ``levels`` is not given
 MAX_LEVELS = 40
 
@@ -133,8 +149,20 @@ class DiffusionWavelets:
         return phi @ (self.powers[j] @ self.inner(phi, np.asarray(f, dtype=np.float64)))
 
 
+def _localized_basis(A: np.ndarray, rank: int) -> np.ndarray:
+    """Orthonormal basis of the span of ``rank`` columns of A chosen by column-pivoted QR
+    (``A Π = Q R``, greedy largest residual norm), orthonormalized symmetrically: the polar
+    factor ``U Vᵀ`` of ``C = A Π[:, :rank] = U Σ Vᵀ``, the orthonormal set nearest the
+    columns (Löwdin), which keeps localized columns localized.  The chosen columns keep
+    their order, so a full-rank level keeps its basis (the polar factor of a positive
+    definite matrix is the identity)."""
+    piv = sla.qr(A, mode="r", pivoting=True)[1]
+    U, _, Vt = np.linalg.svd(A[:, np.sort(piv[:rank])], full_matrices=False)
+    return U @ Vt
+
+
 def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
-                       min_dimension: int = 1) -> DiffusionWavelets:
+                       min_dimension: int = 1, method: str = "local") -> DiffusionWavelets:
     """Diffusion wavelets of a symmetric diffusion matrix (module docstring).
 
     Parameters
@@ -145,6 +173,10 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
     levels : the number of levels J (default: until the dimension reaches
         ``min_dimension``, at most ``MAX_LEVELS``).
     min_dimension : stop when a scaling space is this small.
+    method : ``"local"`` (the paper's): the wavelets are the pivoted QR of the columns of
+        the complement projector ``I − Q̃Q̃ᵀ``, localized like the scaling functions;
+        ``"householder"``: the trailing columns ``Q[:, n_{j+1}:]`` of the scaling QR, an
+        orthonormal but spatially unstructured basis of the same space ``V_j ⊖ V_{j+1}``.
 
     Returns
     -------
@@ -154,7 +186,8 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
     ------
     ValueError
         For a non-square or asymmetric S, weights of the wrong shape or not positive,
-        ``eps`` outside (0, 1), or a spectrum outside [0, 1] (beyond ``eps``).
+        ``eps`` outside (0, 1), a spectrum outside [0, 1] (beyond ``eps``) or an unknown
+        method.
     """
     S = np.asarray(S, dtype=np.float64)
     w = np.asarray(weights, dtype=np.float64)
@@ -165,6 +198,8 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
         raise ValueError("weights must be a finite, positive 1-D array")
     if not 0 < eps < 1:
         raise ValueError(f"eps must be in (0, 1), got {eps}")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if not np.allclose(S, S.T, atol=1e-12 * max(1.0, np.abs(S).max())):
         raise ValueError("S must be symmetric (a self-adjoint diffusion operator)")
     top = sla.eigvalsh(S, subset_by_index=[n - 1, n - 1])[0]
@@ -176,10 +211,15 @@ def diffusion_wavelets(S, weights, eps: float = 1e-6, levels: int | None = None,
     A = S
     target = MAX_LEVELS if levels is None else int(levels)
     while len(wavelets) < target and A.shape[0] > min_dimension:
-        Q, R, _ = sla.qr(A, pivoting=True)
-        rank = max(1, int(np.count_nonzero(np.abs(np.diag(R)) > eps)))
-        keep = Q[:, :rank]
-        wavelets.append(phi @ Q[:, rank:])
+        if method == "householder":
+            Q, R, _ = sla.qr(A, pivoting=True)
+            rank = max(1, int(np.count_nonzero(np.abs(np.diag(R)) > eps)))
+            keep, complement = Q[:, :rank], Q[:, rank:]
+        else:
+            rank = max(1, int(np.count_nonzero(np.abs(sla.eigvalsh(A)) > eps)))
+            keep = _localized_basis(A, rank)
+            complement = _localized_basis(np.eye(len(A)) - keep @ keep.T, len(A) - rank)
+        wavelets.append(phi @ complement)
         phi = phi @ keep
         half = keep.T @ A                        # [T^{2^j}] from Φ_j to Φ_{j+1}
         A = half @ half.T                        # [T^{2^{j+1}}]_{Φ_{j+1}}
