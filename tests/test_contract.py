@@ -277,16 +277,9 @@ def test_numpydoc_parameters_where_done():
 
 
 # ------------------------------------------------------------------ errors
-#: bare ``raise ValueError(`` left in the upper layers: files another refactor owns
-#: (issue 15 items 2–3) or another helper is editing; the counts may only go down
-BARE_VALUE_ERRORS = {
-    "correspondence/partial.py": 3, "correspondence/study.py": 10,
-    "correspondence/geodesic_sampling.py": 3, "correspondence/heat_registration.py": 10,
-    "correspondence/registration_evaluation.py": 2, "correspondence/tensor_matching.py": 10,
-    "inverse/isospectral.py": 12, "processing/filtering.py": 4, "processing/smoothing.py": 12,
-    "retrieval/collection.py": 6, "retrieval/index_files.py": 1, "retrieval/methods.py": 1,
-    "retrieval/records.py": 2,
-}
+#: bare ``raise ValueError(`` left in the upper layers: a file another helper is editing;
+#: the counts may only go down
+BARE_VALUE_ERRORS = {"correspondence/partial.py": 3}
 
 
 def test_upper_layers_raise_typed_errors():
@@ -322,6 +315,16 @@ def test_typed_errors_from_the_upper_layers():
         pairwise(np.ones((2, 3)), np.ones((2, 2)))
     with pytest.raises(errors.InputError):
         map_indices(np.array([0, 5]), 2, 3)
+
+    from specgeo.correspondence.geodesic_sampling import farthest_points
+    from specgeo.datasets import icosphere
+    from specgeo.processing import laplacian_smoothing
+
+    sphere = icosphere(1)
+    with pytest.raises(errors.IndexRangeError):
+        farthest_points(sphere, 3, seeds=[sphere.n_vertices])
+    with pytest.raises(errors.InputError, match="alpha"):
+        laplacian_smoothing(sphere, alpha=2.0)
 
 
 # ------------------------------------------------------------------ CLI

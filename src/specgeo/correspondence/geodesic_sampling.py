@@ -10,6 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from ..errors import IndexRangeError, InputError, MeshError
 from ..mesh.core import Mesh
 
 
@@ -29,16 +30,16 @@ def farthest_points(mesh: Mesh, count: int, seeds=None) -> np.ndarray:
     n = mesh.n_vertices
     seeds = np.unique(np.atleast_1d(0 if seeds is None else np.asarray(seeds, np.int64)))
     if not 1 <= count <= n or len(seeds) > count:
-        raise ValueError(f"count must be in [{len(seeds)}, {n}], got {count}")
+        raise InputError(f"count must be in [{len(seeds)}, {n}], got {count}")
     if seeds.min() < 0 or seeds.max() >= n:
-        raise ValueError(f"seed vertex out of range [0, {n})")
+        raise IndexRangeError(f"seed vertex out of range [0, {n})")
     g = edge_graph(mesh)
     dist = dijkstra(g, indices=seeds, min_only=True)
     out = list(seeds)
     while len(out) < count:
         v = int(np.argmax(dist))
         if not np.isfinite(dist[v]):
-            raise ValueError("the mesh is disconnected: seed every component")
+            raise MeshError("the mesh is disconnected: seed every component")
         out.append(v)
         dist = np.minimum(dist, dijkstra(g, indices=v, limit=dist[v]))
     return np.array(out, dtype=np.int64)

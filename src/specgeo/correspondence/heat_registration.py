@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from ..errors import IndexRangeError, InputError, MeshError
 from ..filters import heat
 from ..kernels.truncated import diagonal, kernel_rows
 from ..mesh.core import Mesh
@@ -78,13 +79,13 @@ def default_time(basis: Basis) -> float:
 def _check_features(pairs, ns: int, nt: int) -> np.ndarray:
     p = np.asarray(pairs)
     if p.ndim != 2 or p.shape[1] != 2 or p.dtype.kind not in "iu" or len(p) < 1:
-        raise ValueError("feature pairs must be a (p, 2) integer array of (source, target) "
+        raise InputError("feature pairs must be a (p, 2) integer array of (source, target) "
                          "vertices")
     for col, n, name in ((0, ns, "source"), (1, nt, "target")):
         if p[:, col].min() < 0 or p[:, col].max() >= n:
-            raise ValueError(f"a {name} feature is out of range [0, {n})")
+            raise IndexRangeError(f"a {name} feature is out of range [0, {n})")
     if len(np.unique(p[:, 0])) != len(p):
-        raise ValueError("a source vertex appears in two feature pairs")
+        raise InputError("a source vertex appears in two feature pairs")
     return p.astype(np.int64)
 
 
@@ -144,20 +145,20 @@ def register(source_mesh: Mesh, source_basis: Basis, target_mesh: Mesh, target_b
         if not isinstance(m, Mesh) or not isinstance(b, Basis):
             raise TypeError(f"{name}: expected a Mesh and a Basis")
         if m.n_vertices != b.n:
-            raise ValueError(f"the {name} mesh has {m.n_vertices} vertices, its basis {b.n}")
+            raise InputError(f"the {name} mesh has {m.n_vertices} vertices, its basis {b.n}")
         if m.n_components != 1 or not m.referenced.all():
-            raise ValueError(f"the {name} mesh must be one connected component without "
-                             "unreferenced vertices")
+            raise MeshError(f"the {name} mesh must be one connected component without "
+                            "unreferenced vertices")
     if int(levels) != levels or levels < 1:
-        raise ValueError(f"levels must be a positive integer, got {levels}")
+        raise InputError(f"levels must be a positive integer, got {levels}")
     if not ratio > 1:
-        raise ValueError(f"ratio must exceed 1, got {ratio}")
+        raise InputError(f"ratio must exceed 1, got {ratio}")
     if not (spacing > 0 and 0 <= min_score_quantile < 1):
-        raise ValueError("spacing must be positive and min_score_quantile in [0, 1)")
+        raise InputError("spacing must be positive and min_score_quantile in [0, 1)")
     feats = _check_features(features, source_mesh.n_vertices, target_mesh.n_vertices)
     t = default_time(source_basis) if t is None else float(t)
     if not t > 0:
-        raise ValueError(f"t must be positive, got {t}")
+        raise InputError(f"t must be positive, got {t}")
     ns = source_mesh.n_vertices
     hier_s = _hierarchy(source_mesh, levels, ratio, feats[:, 0])
     hier_t = _hierarchy(target_mesh, levels, ratio, feats[:, 1])
@@ -173,8 +174,8 @@ def register(source_mesh: Mesh, source_basis: Basis, target_mesh: Mesh, target_b
         match = _propagate(hs, ht, magnitude, seeds, hier_s[lvl], hier_t[lvl], ns)
         done = hier_s[lvl].samples
         if (match[done] < 0).any():
-            raise ValueError("registration did not reach every vertex (disconnected level "
-                             "graph)")
+            raise MeshError("registration did not reach every vertex (disconnected level "
+                            "graph)")
         score = np.zeros(ns)
         score[done] = np.exp(-((hs[done] - ht[match[done]]) ** 2).sum(axis=1))
         info.append({"level": lvl, "samples": len(done), "features": len(feats),

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..distances.exact import exact_geodesic, geodesic_matrix
+from ..errors import InputError
 from ..mesh.core import Mesh
 from .maps import PointMap
 
@@ -15,7 +16,7 @@ def geodesic_distortion(source_mesh: Mesh, target_mesh: Mesh, T: PointMap, n_pai
     """Seed 003 eq. 5.2.4: the mean over ``n_pairs`` random source vertex pairs of
     ``|d_S(s₁, s₂) − d_T(T(s₁), T(s₂))| / d_S(s₁, s₂)`` with exact geodesics."""
     if T.n_source != source_mesh.n_vertices or T.n_target != target_mesh.n_vertices:
-        raise ValueError(f"{T} does not fit meshes of {source_mesh.n_vertices} and "
+        raise InputError(f"{T} does not fit meshes of {source_mesh.n_vertices} and "
                          f"{target_mesh.n_vertices} vertices")
     rng = np.random.default_rng(seed)
     s1 = rng.integers(0, source_mesh.n_vertices, n_pairs)
@@ -34,7 +35,7 @@ def feature_error(source_mesh: Mesh, target_mesh: Mesh, pairs) -> np.ndarray:
     (ē the source's mean edge length), exact geodesics."""
     p = np.asarray(pairs, np.int64)
     if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2:
-        raise ValueError("pairs must be a (p, 2) integer array with p ≥ 2")
+        raise InputError("pairs must be a (p, 2) integer array with p ≥ 2")
     ds, dt = geodesic_matrix(source_mesh, p[:, 0]), geodesic_matrix(target_mesh, p[:, 1])
     np.fill_diagonal(ds, np.inf)
     j = np.argmin(ds, axis=1)

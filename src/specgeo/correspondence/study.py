@@ -47,6 +47,7 @@ import numpy as np
 from .._deprecation import deprecated_signature
 from ..distances.exact import exact_geodesic
 from ..distances.heat_geodesic import HeatGeodesicSolver
+from ..errors import InputError
 from ..io_safety import atomic_path, atomic_write
 from ..mesh import read_mesh
 from ..operators import cotan_laplacian
@@ -65,7 +66,7 @@ def eigen_counts(n_max: int = 1000, fine: int = 25, per_decade: int = 10) -> np.
     """The Ñ grid: every integer from 3 to ``fine``, then about ``per_decade`` log-spaced
     values per decade up to ``n_max`` (always included)."""
     if int(n_max) != n_max or n_max < 3:
-        raise ValueError(f"the largest number of eigenfunctions must be an integer ≥ 3, "
+        raise InputError(f"the largest number of eigenfunctions must be an integer ≥ 3, "
                          f"got {n_max}")
     small = np.arange(3, min(fine, n_max) + 1)
     if n_max <= fine:
@@ -79,10 +80,10 @@ def load_collection(folder) -> tuple[list[str], list]:
     """The meshes of ``folder`` (files ending in .off/.obj/.ply/.stl, sorted by name)."""
     folder = Path(folder)
     if not folder.is_dir():
-        raise ValueError(f"{folder} is not a folder")
+        raise InputError(f"{folder} is not a folder")
     files = sorted(p for p in folder.iterdir() if p.suffix.lower() in MESH_SUFFIXES)
     if len(files) < 2:
-        raise ValueError(f"{folder} holds {len(files)} mesh file(s); the study needs at least 2")
+        raise InputError(f"{folder} holds {len(files)} mesh file(s); the study needs at least 2")
     return [p.stem for p in files], [read_mesh(p) for p in files]
 
 
@@ -96,13 +97,13 @@ def _truths(gt, names, meshes) -> dict:
                 continue
             if gt == "identity":
                 if ma.n_vertices != mb.n_vertices:
-                    raise ValueError(f"gt='identity' needs equal vertex counts: {a} has "
+                    raise InputError(f"gt='identity' needs equal vertex counts: {a} has "
                                      f"{ma.n_vertices}, {b} has {mb.n_vertices}")
                 out[i, j] = PointMap.identity(ma.n_vertices)
             else:
                 path = Path(gt) / f"{a}__{b}.txt"
                 if not path.is_file():
-                    raise ValueError(f"ground truth {path} is missing (gt is 'identity' or a "
+                    raise InputError(f"ground truth {path} is missing (gt is 'identity' or a "
                                      "folder of <source>__<target>.txt map files)")
                 out[i, j] = PointMap.load(path, ma.n_vertices, mb.n_vertices)
     return out
@@ -119,7 +120,7 @@ class _GeodesicRows:
         elif method == "exact":
             self.solve = lambda s: exact_geodesic(mesh, [s])
         else:
-            raise ValueError(f"geodesic must be 'heat' or 'exact', got {method!r}")
+            raise InputError(f"geodesic must be 'heat' or 'exact', got {method!r}")
         self.scale = 1.0 / np.sqrt(mesh.face_areas.sum())
 
     def prefetch(self, vertices) -> None:
@@ -198,10 +199,10 @@ def _check_request(descriptors, samples, k):
     """The validated descriptors and the explicit Ñ sequence (None for a single maximum)."""
     descriptors = tuple(descriptors)
     if not descriptors or any(d not in DESCRIPTORS for d in descriptors):
-        raise ValueError(f"descriptors must be a non-empty subset of {DESCRIPTORS}, got "
+        raise InputError(f"descriptors must be a non-empty subset of {DESCRIPTORS}, got "
                          f"{descriptors}")
     if samples is not None and (int(samples) != samples or samples < 1):
-        raise ValueError(f"samples must be a positive integer or None, got {samples}")
+        raise InputError(f"samples must be a positive integer or None, got {samples}")
     request = None
     if k is not None and np.ndim(k) == 0:
         eigen_counts(k)                                             # validates k
@@ -209,7 +210,7 @@ def _check_request(descriptors, samples, k):
         request = np.asarray(k)
         if request.dtype.kind not in "iu" or request.ndim != 1 or len(request) == 0 or \
                 request.min() < 3 or not (np.diff(request) > 0).all():
-            raise ValueError("k must be an integer ≥ 3 or an increasing sequence of them")
+            raise InputError("k must be an integer ≥ 3 or an increasing sequence of them")
     return descriptors, request
 
 
@@ -219,7 +220,7 @@ def _eigen_grid(k, request, cap: int) -> np.ndarray:
         return eigen_counts(min(1000 if k is None else int(k), cap))
     grid = request[request <= cap]
     if len(grid) == 0:
-        raise ValueError(f"every requested Ñ exceeds what the bases hold ({cap})")
+        raise InputError(f"every requested Ñ exceeds what the bases hold ({cap})")
     return grid
 
 

@@ -44,6 +44,7 @@ from scipy.spatial import cKDTree
 from .._deprecation import deprecated_signature
 from ..descriptors import hks
 from ..descriptors.hks import LN10_4
+from ..errors import IndexRangeError, InputError, SpectrumError
 from ..filters import heat
 from ..kernels.truncated import kernel_rows, zero_modes
 from ..mesh.core import Mesh
@@ -114,10 +115,10 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
     restricts the matches (default all)."""
     n1, n2 = len(source_distances), len(target_distances)
     if n1 < 3 or n2 < 3:
-        raise ValueError(f"tensor matching needs at least 3 features per shape, got {n1}, {n2}")
+        raise InputError(f"tensor matching needs at least 3 features per shape, got {n1}, {n2}")
     allowed = np.ones((n1, n2), bool) if candidates is None else np.asarray(candidates, bool)
     if allowed.shape != (n1, n2):
-        raise ValueError(f"candidates must be ({n1}, {n2}), got {allowed.shape}")
+        raise InputError(f"candidates must be ({n1}, {n2}), got {allowed.shape}")
     rng = np.random.default_rng(seed)
     m = 64 * n1 if n_triangles is None else int(n_triangles)
     src = np.array([rng.choice(n1, 3, replace=False) for _ in range(m)])
@@ -129,7 +130,7 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
     th_t, ok_t = _angles(np.asarray(target_distances), tgt, np.asarray(target_kernel), eps)
     src, th_s, tgt, th_t = src[ok_s], th_s[ok_s], tgt[ok_t], th_t[ok_t]
     if len(src) == 0 or len(tgt) == 0:
-        raise ValueError("no valid triangle: the heat kernels between features are below eps "
+        raise InputError("no valid triangle: the heat kernels between features are below eps "
                          "(raise t or lower eps)")
     dist, nn = cKDTree(th_t).query(th_s, k=min(n_neighbours, len(tgt)))
     dist, nn = dist.reshape(len(src), -1), nn.reshape(len(src), -1)
@@ -138,7 +139,7 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
     keep = allowed[pairs_s, pairs_t].all(axis=1)
     d = dist.ravel()[keep]
     if not keep.any():
-        raise ValueError("no tensor entry survives the candidate restriction")
+        raise InputError("no tensor entry survives the candidate restriction")
     sigma = d.mean() if d.mean() > 0 else 1.0
     entries = pairs_s[keep] * n2 + pairs_t[keep]
     return TensorProblem(entries, np.exp(-d ** 2 / sigma), (n1, n2))
@@ -150,7 +151,7 @@ def power_iteration(tensor: TensorProblem, iterations: int = 100, tol: float = 1
     normalization (Baum–Eagon: the score never decreases).  Returns X and the scores."""
     X = np.ones(tensor.shape) if init is None else np.array(init, dtype=np.float64)
     if X.shape != tensor.shape or (X < 0).any():
-        raise ValueError(f"init must be a non-negative {tensor.shape} array")
+        raise InputError(f"init must be a non-negative {tensor.shape} array")
 
     def normalize(Y):
         s = Y.sum(axis=1, keepdims=True)
@@ -217,7 +218,7 @@ def _centres(mesh: Mesh, basis: Basis, radius: float) -> np.ndarray:
     closer than ``radius`` (edge geodesics) dropped."""
     z = zero_modes(basis)
     if basis.k < z + 2:
-        raise ValueError("the hierarchy needs two non-constant eigenfunctions")
+        raise SpectrumError("the hierarchy needs two non-constant eigenfunctions")
     phi = basis.eigenvectors
     cand = np.concatenate([local_extrema(mesh, phi[:, z], 2),
                            local_extrema(mesh, phi[:, z + 1], 2)])
@@ -268,19 +269,19 @@ def match_features(source_basis: Basis, target_basis: Basis, source_features, ta
     fs, ft = np.asarray(source_features, np.int64), np.asarray(target_features, np.int64)
     for f, b, name in ((fs, source_basis, "source"), (ft, target_basis, "target")):
         if f.ndim != 1 or len(np.unique(f)) != len(f):
-            raise ValueError(f"{name}_features must be distinct vertex indices")
+            raise InputError(f"{name}_features must be distinct vertex indices")
         if len(f) and (f.min() < 0 or f.max() >= b.n):
-            raise ValueError(f"a {name} feature is out of range [0, {b.n})")
+            raise IndexRangeError(f"a {name} feature is out of range [0, {b.n})")
     t = LN10_4 / source_basis.eigenvalues[-1] if t is None else float(t)
     if not t > 0:
-        raise ValueError(f"t must be positive, got {t}")
+        raise InputError(f"t must be positive, got {t}")
     ds, hs = heat_kernel_distance(source_basis, fs, t)
     dt, ht = heat_kernel_distance(target_basis, ft, t)
     info = {"t": t, "n_source": len(fs), "n_target": len(ft)}
     allowed = None
     if hierarchy:
         if not (isinstance(source_mesh, Mesh) and isinstance(target_mesh, Mesh)):
-            raise ValueError("hierarchy=True needs source_mesh and target_mesh")
+            raise InputError("hierarchy=True needs source_mesh and target_mesh")
         cs = _centres(source_mesh, source_basis, spacing * np.sqrt(source_mesh.area))
         ct = _centres(target_mesh, target_basis, spacing * np.sqrt(target_mesh.area))
         tc = 16 * t if t_centres is None else float(t_centres)

@@ -43,6 +43,7 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial.distance import directed_hausdorff
 from threadpoolctl import threadpool_limits
 
+from ..errors import InputError, MeshError, OperatorError, SpectrumError
 from ..linalg import factorize
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
@@ -246,26 +247,26 @@ def _stages(mesh: Mesh, opts: IsospectralOptions) -> tuple[bool, str, list[int]]
     """``(planar, boundary, stages)``: the kind of mesh, its boundary condition and the
     deformation-basis sizes of the continuation, validated."""
     if opts.optimizer not in OPTIMIZERS:
-        raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {opts.optimizer!r}")
+        raise InputError(f"optimizer must be one of {OPTIMIZERS}, got {opts.optimizer!r}")
     if not (isinstance(opts.steps, (int, np.integer)) and opts.steps >= 0):
-        raise ValueError(f"steps must be a non-negative integer, got {opts.steps!r}")
+        raise InputError(f"steps must be a non-negative integer, got {opts.steps!r}")
     planar = is_planar(mesh)
     has_boundary = len(mesh.boundary_edges) > 0
     boundary = opts.boundary
     if boundary is None:
         boundary = "dirichlet" if planar else "neumann"
     if boundary not in ("dirichlet", "neumann"):
-        raise ValueError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
+        raise InputError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
     if planar and not has_boundary:
-        raise ValueError("a planar mesh must have a boundary")
+        raise MeshError("a planar mesh must have a boundary")
     if boundary == "dirichlet" and not has_boundary:
-        raise ValueError("Dirichlet condition requested on a closed mesh")
+        raise OperatorError("Dirichlet condition requested on a closed mesh")
     modes = opts.modes
     if modes is None:
         modes = (2, 4, 8, 16) if planar else (10, 25, 50)
     stages = [int(m) for m in np.atleast_1d(modes)]
     if any(m < 0 for m in stages) or (0 in stages and len(stages) > 1):
-        raise ValueError(f"modes must be positive (ascending) or a single 0, got {modes}")
+        raise InputError(f"modes must be positive (ascending) or a single 0, got {modes}")
     return planar, boundary, stages
 
 
@@ -273,17 +274,17 @@ def _target(target, k, mass: str, boundary: str) -> np.ndarray:
     """The first k target eigenvalues μ (from a Mesh: computed), validated."""
     if isinstance(target, Mesh):
         if k is None:
-            raise ValueError("k is required when the target is a mesh")
+            raise InputError("k is required when the target is a mesh")
         with threadpool_limits(1, user_api="blas"):
             target = eigenbasis(cotan_laplacian(target, mass=mass, boundary=boundary),
                                 k).eigenvalues
     mu = np.asarray(target, dtype=np.float64).ravel()
     k = len(mu) if k is None else int(k)
     if not (1 <= k <= len(mu)) or not np.isfinite(mu).all() or (np.diff(mu[:k]) < 0).any():
-        raise ValueError("target must be finite ascending eigenvalues with at least k entries")
+        raise SpectrumError("target must be finite ascending eigenvalues with at least k entries")
     mu = mu[:k]
     if (mu < 0).any():
-        raise ValueError("target eigenvalues must be ≥ 0")
+        raise SpectrumError("target eigenvalues must be ≥ 0")
     return mu
 
 
@@ -292,10 +293,10 @@ def _misfit_weights(weights, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     k = len(mu)
     use = mu > 1e-9 * mu.max()  # zero modes carry no shape information
     if use.sum() == 0:
-        raise ValueError("the target has no positive eigenvalue")
+        raise SpectrumError("the target has no positive eigenvalue")
     w = np.ones(k) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
     if w.shape != (k,) or (w < 0).any() or not np.isfinite(w).all() or w[use].sum() <= 0:
-        raise ValueError(f"weights must be (k,) = ({k},) non-negative, not all zero")
+        raise InputError(f"weights must be (k,) = ({k},) non-negative, not all zero")
     return np.where(use, w, 0.0), use
 
 
@@ -420,7 +421,7 @@ def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | 
     diam = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     lr = 2e-3 * diam if opts.lr is None else opts.lr
     if not (np.isfinite(opts.jitter) and opts.jitter >= 0):
-        raise ValueError(f"jitter must be ≥ 0, got {opts.jitter}")
+        raise InputError(f"jitter must be ≥ 0, got {opts.jitter}")
     steps = opts.steps
     value_and_grad = _objective(problem, model, mu, w, k, opts.method)
     rec = _Recorder(mu, use, opts.snapshot_every or max(1, steps // 8), opts.callback,

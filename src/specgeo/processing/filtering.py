@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..filters import ZERO_TOL, SpectralFilter, enhance, exaggerate, smooth_lowpass  # noqa: F401
 from ..kernels import apply_filter
 from ..mesh.core import Mesh
@@ -38,7 +39,7 @@ def _tail(g: SpectralFilter, basis: Basis, tail) -> float:
         return 0.0 if g.rank is not None else float(g(basis.eigenvalues[-1:])[0])
     t = float(tail)
     if not np.isfinite(t):
-        raise ValueError(f"tail must be 'auto' or a finite number, got {tail!r}")
+        raise InputError(f"tail must be 'auto' or a finite number, got {tail!r}")
     return t
 
 
@@ -48,7 +49,7 @@ def filter_coordinates(basis: Basis, g, x, tail="auto") -> np.ndarray:
     :func:`specgeo.kernels.apply_filter` on the basis."""
     g = SpectralFilter.wrap(g)
     if g.is_bank:
-        raise ValueError("geometry filtering takes a single filter; index the bank (g[j])")
+        raise InputError("geometry filtering takes a single filter; index the bank (g[j])")
     x = np.asarray(x, dtype=np.float64)
     out = apply_filter(basis, g, x)
     t = _tail(g, basis, tail)
@@ -82,7 +83,7 @@ def filter_geometry(shape, g, *, basis: Basis | None = None, k: int | None = Non
     >>> bold = filter_geometry(mesh, enhance(20.0, 2.5), basis=basis)
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     g = SpectralFilter.wrap(g)
     if method == "chebyshev":
         if op is None:
@@ -93,7 +94,7 @@ def filter_geometry(shape, g, *, basis: Basis | None = None, k: int | None = Non
         return like(shape, apply_filter(op, g, x, method="chebyshev", tol=tol), op)
     if basis is None and k is None:
         if g.rank is None:
-            raise ValueError("the truncated evaluator needs a basis or k (the number of "
+            raise InputError("the truncated evaluator needs a basis or k (the number of "
                              "eigenpairs), or a rank filter lowpass(k=…)")
         k = g.rank
     b = basis_of(shape, check_k(k) if k is not None else basis.k, basis)

@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import InputError, MeshError
 from ..filters import heat
 from ..kernels.heat import optimal_diffusion_scale
 from ..kernels.heat_solver import ImplicitHeatStep
@@ -83,9 +84,9 @@ def curvature_noise(mesh: Mesh) -> float:
 def _check(mesh, boundary, preserve_volume):
     _mesh(mesh)
     if boundary not in BOUNDARIES:
-        raise ValueError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
+        raise InputError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
     if preserve_volume and len(mesh.boundary_vertices):
-        raise ValueError("preserve_volume needs a closed mesh; this one has "
+        raise InputError("preserve_volume needs a closed mesh; this one has "
                          f"{len(mesh.boundary_vertices)} boundary vertices")
     return volume(mesh) if preserve_volume else None
 
@@ -95,7 +96,7 @@ def _rescale(v: np.ndarray, faces, vol0) -> np.ndarray:
         return v
     vol = _signed_volume(v, faces)
     if not vol * vol0 > 0:
-        raise ValueError("the smoothed surface has collapsed (volume of the wrong sign); "
+        raise InputError("the smoothed surface has collapsed (volume of the wrong sign); "
                          "use a smaller step")
     c = v.mean(axis=0)
     return c + (v - c) * (vol0 / vol) ** (1.0 / 3.0)
@@ -104,11 +105,11 @@ def _rescale(v: np.ndarray, faces, vol0) -> np.ndarray:
 def _normalized_laplacian(mesh: Mesh, weights: str) -> sp.csr_matrix:
     """``L_n = diag(L)⁻¹ L`` for umbrella or cotangent weights."""
     if weights not in WEIGHTS:
-        raise ValueError(f"weights must be one of {WEIGHTS}, got {weights!r}")
+        raise InputError(f"weights must be one of {WEIGHTS}, got {weights!r}")
     L = graph_laplacian(mesh).stiffness if weights == "umbrella" else cotan_stiffness(mesh)
     d = L.diagonal()
     if np.any(d[mesh.referenced] <= 0):
-        raise ValueError("a vertex has a non-positive Laplacian diagonal (degenerate faces?)")
+        raise MeshError("a vertex has a non-positive Laplacian diagonal (degenerate faces?)")
     return sp.diags(np.where(d > 0, 1.0 / np.where(d > 0, d, 1.0), 0.0)) @ L
 
 
@@ -130,7 +131,7 @@ def laplacian_smoothing(mesh: Mesh, alpha: float = 0.5, iterations: int = 1, *,
                         preserve_volume: bool = False) -> Mesh:
     """Explicit smoothing ``V ← (I − α L_n) V``, ``iterations`` times (module docstring)."""
     if not (np.isfinite(alpha) and 0 < alpha <= 1):
-        raise ValueError(f"alpha must be in (0, 1], got {alpha}")
+        raise InputError(f"alpha must be in (0, 1], got {alpha}")
     return _steps(mesh, [alpha] * check_k(iterations, "iterations"), weights, boundary,
                   preserve_volume)
 
@@ -140,7 +141,7 @@ def taubin_smoothing(mesh: Mesh, lam: float = 0.5, mu: float = -0.53, iterations
     """Taubin's λ/μ smoothing: ``iterations`` pairs of explicit steps with α = λ then α = μ
     (``0 < λ < −μ``; pass band ``1/λ + 1/μ``, 0.113 for the defaults)."""
     if not (0 < lam <= 1 and -1 <= mu < -lam):
-        raise ValueError(f"need 0 < lam ≤ 1 and -1 ≤ mu < -lam, got lam={lam}, mu={mu}")
+        raise InputError(f"need 0 < lam ≤ 1 and -1 ≤ mu < -lam, got lam={lam}, mu={mu}")
     return _steps(mesh, [lam, mu] * check_k(iterations, "iterations"), weights, boundary, False)
 
 
@@ -155,9 +156,9 @@ def implicit_smoothing(mesh: Mesh, t: float, iterations: int = 1, *, op: Operato
     ``rebuild`` the factorization of ``B + tL`` is made once for all iterations
     (:class:`~specgeo.kernels.heat_solver.ImplicitHeatStep`)."""
     if not (np.isfinite(t) and t > 0):
-        raise ValueError(f"t must be finite and positive, got {t}")
+        raise InputError(f"t must be finite and positive, got {t}")
     if rebuild and op is not None:
-        raise ValueError("rebuild=True builds the operator itself; do not pass op")
+        raise InputError("rebuild=True builds the operator itself; do not pass op")
     vol0 = _check(mesh, boundary, preserve_volume)
     fixed = mesh.boundary_vertices if boundary == "fixed" else np.zeros(0, np.int64)
     free = np.setdiff1d(np.flatnonzero(mesh.referenced), fixed)
@@ -168,7 +169,7 @@ def implicit_smoothing(mesh: Mesh, t: float, iterations: int = 1, *, op: Operato
             current = op if op is not None and not rebuild else \
                 cotan_laplacian(Mesh(v.copy(), mesh.faces), mass="lumped")
             if current.n != mesh.n_vertices:
-                raise ValueError(f"op has {current.n} vertices, the mesh {mesh.n_vertices}")
+                raise InputError(f"op has {current.n} vertices, the mesh {mesh.n_vertices}")
             step = ImplicitHeatStep(current.stiffness, current.mass, t, free)
         v = _rescale(step(v), mesh.faces, vol0)
     return Mesh(v, mesh.faces)
@@ -187,12 +188,12 @@ def diffusion_smoothing(mesh: Mesh, t: float | None = None, *, op: Operator | No
     vol0 = _check(mesh, "free", preserve_volume)
     source = basis if basis is not None else (op if op is not None else cotan_laplacian(mesh))
     if source.n != mesh.n_vertices:
-        raise ValueError(f"operator/basis has {source.n} vertices, the mesh {mesh.n_vertices}")
+        raise InputError(f"operator/basis has {source.n} vertices, the mesh {mesh.n_vertices}")
     x = np.asarray(mesh.vertices)
     if t is None:
         t = optimal_diffusion_scale(source, x, times=times)[0]
     if not (np.isfinite(t) and t > 0):
-        raise ValueError(f"t must be finite and positive, got {t}")
+        raise InputError(f"t must be finite and positive, got {t}")
     if basis is not None:
         v = filter_coordinates(basis, heat(t), x)
     else:

@@ -105,11 +105,11 @@ class Index:
     def params(self, method: str | None = None, overrides: dict | None = None) -> dict:
         method = method or self.method
         if method not in METHODS:
-            raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+            raise InputError(f"method must be one of {METHODS}, got {method!r}")
         p = {**DEFAULTS[method], **(self.method_params.get(method, {}))}
         bad = set(overrides or {}) - set(p)
         if bad:
-            raise ValueError(f"unknown {method} parameter(s) {sorted(bad)}; "
+            raise InputError(f"unknown {method} parameter(s) {sorted(bad)}; "
                              f"known: {sorted(p)}")
         return {**p, **(overrides or {})}
 
@@ -158,7 +158,7 @@ class Index:
         method = method or self.method
         p = self.params(method, params)
         if int(top) != top or top < 1:
-            raise ValueError(f"top must be a positive integer, got {top}")
+            raise InputError(f"top must be a positive integer, got {top}")
         V, state = self.descriptors(method, params)
         if str(target) in self.names:
             i = self.names.index(str(target))
@@ -212,13 +212,13 @@ def build_index(folder_or_list, out, method: str = "shapedna", workers: int | No
     Returns the :class:`Index`; ``index.stats`` lists the shapes computed, reused and failed.
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     if int(k) != k or k < 2:
-        raise ValueError(f"k must be an integer ≥ 2, got {k}")
+        raise InputError(f"k must be an integer ≥ 2, got {k}")
     params = {m: dict(v) for m, v in (params or {}).items()}
     for m, v in params.items():
         if m not in METHODS or set(v) - set(DEFAULTS[m]):
-            raise ValueError(f"params must map methods {METHODS} to known parameters; got "
+            raise InputError(f"params must map methods {METHODS} to known parameters; got "
                              f"{m!r}: {sorted(v)}")
     out = Path(out)
     (out / "shapes").mkdir(parents=True, exist_ok=True)

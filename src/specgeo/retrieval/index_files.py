@@ -82,7 +82,7 @@ def list_meshes(folder_or_list) -> list[tuple[str, Path]]:
             p = Path(line)
             out.append((line, p if p.is_absolute() else src.parent / p))
     if len({n for n, _ in out}) != len(out):
-        raise ValueError(f"{src}: a mesh is listed twice")
+        raise IndexFormatError(f"{src}: a mesh is listed twice")
     return out
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.distance import cdist
 
+from ..errors import InputError
 from ..filters import heat
 from ..kernels.truncated import kernel_rows
 from .bag_of_words import BinaryCodes, TfIdf, Vocabulary, hamming
@@ -79,7 +80,7 @@ def _point_descriptors(rec, p, state):
         return si_hks(rec.basis)
     if p["descriptor"] == "hks":
         return hks(rec.basis, t=state["times"])
-    raise ValueError(f"descriptor must be 'si_hks' or 'hks', got {p['descriptor']!r}")
+    raise InputError(f"descriptor must be 'si_hks' or 'hks', got {p['descriptor']!r}")
 
 
 def _collection_times(records, p) -> dict:

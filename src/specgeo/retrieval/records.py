@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import IndexFormatError, SpecgeoError, SpecgeoWarning
+from ..errors import IndexFormatError, InputError, MeshError, SpecgeoError, SpecgeoWarning
 from ..mesh import read_mesh, repair
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
@@ -37,11 +37,11 @@ def compute_record(data: bytes, suffix: str, k: int, mass: str) -> dict:
         path.write_bytes(data)
         mesh = read_mesh(path)
         if not isinstance(mesh, Mesh):
-            raise ValueError(f"a retrieval index takes triangle meshes, got {type(mesh).__name__}")
+            raise InputError(f"a retrieval index takes triangle meshes, got {type(mesh).__name__}")
         fixed = repair(mesh)
         mesh = fixed.mesh
         if mesh.n_vertices < 4:
-            raise ValueError(f"{mesh.n_vertices} vertices left after repair")
+            raise MeshError(f"{mesh.n_vertices} vertices left after repair")
         k_zero = int(k) + mesh.n_components - 1   # one zero mode per component
         basis = eigenbasis(cotan_laplacian(mesh, mass=mass), min(k_zero, mesh.n_vertices - 1))
     except (SpecgeoError, ValueError, OSError) as exc:
