@@ -34,7 +34,7 @@ from specgeo.retrieval import build_index
 def _specgeo(folder, k, workers):
     with tempfile.TemporaryDirectory() as out:
         t0 = time.perf_counter()
-        idx = build_index(folder, out, "shapedna", workers=workers, k=k)
+        idx = build_index(folder, out, method="shapedna", workers=workers, k=k)
         return time.perf_counter() - t0, len(idx.names)
 
 
@@ -88,7 +88,7 @@ def quality(a):
     with tempfile.TemporaryDirectory() as folder, tempfile.TemporaryDirectory() as out:
         write_collection(folder, a.size)
         t0 = time.perf_counter()
-        idx = build_index(folder, out, "shapedna", k=100)
+        idx = build_index(folder, out, method="shapedna", k=100)
         print(f"indexed {len(idx.names)} shapes in {time.perf_counter() - t0:.1f} s")
         csv_path = Path(folder) / "labels.csv"
         table = _evaluate(idx, csv_path, labels_for(idx.names, csv_path, field="category"),
@@ -112,7 +112,7 @@ def real(a):
             return label.get(stem) or ("camel" if "camel" in stem else f"faust-subject-{stem[-2]}")
         lab.write_text("file,label\n" + "".join(f"{f.stem},{cls(f.stem)}\n" for f in files))
         t0 = time.perf_counter()
-        idx = build_index(lst, out, "shapedna", k=100)
+        idx = build_index(lst, out, method="shapedna", k=100)
         print(f"indexed {len(idx.names)} shapes in {time.perf_counter() - t0:.1f} s; "
               f"failed: {idx.failed}")
         table = _evaluate(idx, lab, None, "real")

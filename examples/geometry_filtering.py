@@ -46,7 +46,7 @@ plot_weyl(lam, lion.area, out / "weyl_lion.png",
 clean = icosphere(4)
 noisy = Mesh(clean.vertices * (1 + 0.01 * np.random.default_rng(0).standard_normal(
     (clean.n_vertices, 1))), clean.faces)
-results = {"noisy": noisy, "umbrella ×10": laplacian_smoothing(noisy, 0.5, 10),
+results = {"noisy": noisy, "umbrella ×10": laplacian_smoothing(noisy, alpha=0.5, iterations=10),
            "Taubin ×20": taubin_smoothing(noisy, iterations=20),
            "implicit t=1e-2": implicit_smoothing(noisy, 1e-2),
            "diffusion (auto t)": diffusion_smoothing(noisy)}

@@ -35,7 +35,8 @@ for strength in (5e-4, 1e-3, 2e-3):
         noise = s * diag * rng.standard_normal(marked.vertices.shape)
         attacks[f"noise σ = {s:g}·diag"] = (marked.vertices + noise, marked.vertices)
     for i in (1, 3, 10):
-        attacks[f"umbrella ×{i}"] = (laplacian_smoothing(marked, 0.5, i).vertices, marked.vertices)
+        smoothed = laplacian_smoothing(marked, alpha=0.5, iterations=i)
+        attacks[f"umbrella ×{i}"] = (smoothed.vertices, marked.vertices)
     attacks["Taubin ×10"] = (taubin_smoothing(marked, iterations=10).vertices, marked.vertices)
     attacks["implicit t = 1e-4"] = (implicit_smoothing(marked, 1e-4).vertices, marked.vertices)
     for name, (x, before) in attacks.items():

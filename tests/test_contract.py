@@ -50,18 +50,6 @@ BANNED_EXCEPTIONS = {
 POSITIONAL_DEFAULTS = {"k", "t", "bits", "path", "basis", "energies", "coefficients", "values",
                        "fields", "queries", "csv_path", "traces2", "labels", "weights", "bands",
                        "metric", "boundary", "targets", "samples", "thresholds", "fractions"}
-#: upper-layer callables whose options are still positional: the files another refactor
-#: (issue 15 items 2–3) is splitting; to be made keyword-only there
-KEYWORD_ONLY_PENDING = {
-    "specgeo.retrieval.collection.build_index", "specgeo.retrieval.collection.query",
-    "specgeo.retrieval.collection.retrieve",
-    "specgeo.processing.filtering.filter_coordinates",
-    "specgeo.processing.smoothing.implicit_smoothing",
-    "specgeo.processing.smoothing.laplacian_smoothing",
-    "specgeo.processing.smoothing.taubin_smoothing",
-    "specgeo.inverse.isospectral.planar_deformation_basis",
-    "specgeo.inverse.isospectral.surface_deformation_basis",
-}
 
 
 def _exports():
@@ -164,7 +152,7 @@ def test_upper_layer_options_are_keyword_only():
     §5) may be positional; result dataclasses are exempt (their fields are the data)."""
     bad = []
     for name, obj, sig in _functions():
-        if name.split(".")[1] not in UPPER or name in KEYWORD_ONLY_PENDING:
+        if name.split(".")[1] not in UPPER:
             continue
         if inspect.isclass(obj) and dataclasses.is_dataclass(obj):
             continue
@@ -173,8 +161,6 @@ def test_upper_layer_options_are_keyword_only():
                 and p.name not in POSITIONAL_DEFAULTS
                 and not re.fullmatch(r"(k|n)_\w+", p.name)]
     assert not bad, "positional options:\n" + "\n".join(bad)
-    for name in KEYWORD_ONLY_PENDING:            # the allow-list only shrinks
-        assert name in EXPORTS, f"{name} is gone: remove it from KEYWORD_ONLY_PENDING"
 
 
 def test_mass_is_a_kind_string_wherever_it_is_an_option():
@@ -204,6 +190,14 @@ def test_old_spellings_still_work_and_warn():
     with pytest.warns(DeprecationWarning, match="by position"):
         by_position = hks(basis, t, 100, True)           # n_times, scaled used to be positional
     np.testing.assert_array_equal(by_position, hks(basis, t, scaled=True))
+
+    from specgeo.processing import laplacian_smoothing
+
+    sphere = icosphere(1)
+    with pytest.warns(DeprecationWarning, match="alpha, iterations by position"):
+        old_smooth = laplacian_smoothing(sphere, 0.3, 2)
+    np.testing.assert_array_equal(old_smooth.vertices,
+                                  laplacian_smoothing(sphere, alpha=0.3, iterations=2).vertices)
 
 
 def test_the_deprecation_helper():

@@ -62,7 +62,7 @@ def test_adam_runs_and_target_mesh():
 
 def test_planar_basis_is_harmonic_and_fourier():
     mesh = disk(1.0, 5)
-    G = planar_deformation_basis(mesh, 3)
+    G = planar_deformation_basis(mesh, modes=3)
     assert G.shape == (mesh.n_vertices, 7)
     L = cotan_laplacian(mesh).stiffness
     inner = np.setdiff1d(np.arange(mesh.n_vertices), mesh.boundary_vertices)

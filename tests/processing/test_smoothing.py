@@ -48,12 +48,12 @@ def test_smoothing_reduces_noise_keeping_volume(noisy_sphere):
     assert curvature_noise(t) < n0 / 2
     assert abs(volume(t) / v0 - 1) < 0.02
     # umbrella/cotangent explicit and implicit smoothing shrink; preserve_volume rescales exactly
-    for out in (laplacian_smoothing(m, 0.5, 5, preserve_volume=True),
-                laplacian_smoothing(m, 0.5, 5, weights="cotan", preserve_volume=True),
-                implicit_smoothing(m, 0.01, 3, preserve_volume=True)):
+    for out in (laplacian_smoothing(m, alpha=0.5, iterations=5, preserve_volume=True),
+                laplacian_smoothing(m, alpha=0.5, iterations=5, weights="cotan", preserve_volume=True),
+                implicit_smoothing(m, 0.01, iterations=3, preserve_volume=True)):
         assert curvature_noise(out) < n0 / 2
         assert volume(out) == pytest.approx(v0, rel=1e-12)
-    shrunk = laplacian_smoothing(m, 0.5, 5)
+    shrunk = laplacian_smoothing(m, alpha=0.5, iterations=5)
     assert volume(shrunk) < 0.95 * v0                 # the shrinkage that rescaling undoes
 
 
@@ -80,7 +80,7 @@ def test_boundary_is_kept_or_free():
     rng = np.random.default_rng(2)
     m = Mesh(d.vertices + np.array([0, 0, 0.05]) * rng.standard_normal((d.n_vertices, 1)), d.faces)
     b = m.boundary_vertices
-    for fn in (lambda **kw: laplacian_smoothing(m, 0.5, 3, **kw),
+    for fn in (lambda **kw: laplacian_smoothing(m, alpha=0.5, iterations=3, **kw),
                lambda **kw: taubin_smoothing(m, iterations=3, **kw),
                lambda **kw: implicit_smoothing(m, 0.01, **kw)):
         np.testing.assert_array_equal(fn().vertices[b], m.vertices[b])

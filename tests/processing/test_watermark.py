@@ -53,7 +53,7 @@ def test_survives_mild_smoothing(marked):
     m, basis, w = marked
     # two umbrella steps (α = 0.5) damp the band [1, 129) of the 642-vertex sphere by < 30%;
     # measured: no bit error up to 3 iterations
-    smooth = laplacian_smoothing(w, 0.5, 2)
+    smooth = laplacian_smoothing(w, alpha=0.5, iterations=2)
     assert bit_error_rate(detect_watermark(m, smooth, 16, key=11, basis=basis)[0], BITS) == 0
 
 

@@ -23,7 +23,7 @@ def folder(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def index(folder, tmp_path_factory):
-    return build_index(folder, tmp_path_factory.mktemp("idx"), "shapedna", k=20)
+    return build_index(folder, tmp_path_factory.mktemp("idx"), method="shapedna", k=20)
 
 
 def _records(idx):
@@ -135,10 +135,10 @@ def test_list_file_and_errors(folder, tmp_path):
                    f"{folder / 'square_null0-0.off'}  # absolute paths\n")
     assert [n for n, _ in list_meshes(lst)] == [str(folder / "capsule_null0-0.off"),
                                                 str(folder / "square_null0-0.off")]
-    idx = build_index(lst, tmp_path / "i", "shapedna", k=8)
+    idx = build_index(lst, tmp_path / "i", method="shapedna", k=8)
     assert len(idx.names) == 2
     with pytest.raises(ValueError, match="method"):
-        build_index(lst, tmp_path / "i", "fourier")
+        build_index(lst, tmp_path / "i", method="fourier")
     with pytest.raises(ValueError, match="unknown shapedna parameter"):
         idx.distance_matrix("shapedna", {"kk": 3})
     with pytest.raises(FileNotFoundError):

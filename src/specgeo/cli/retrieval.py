@@ -57,7 +57,7 @@ def index(folder, out, method, k, workers, scheduler, as_json, **tls):
     from ..retrieval import build_index
 
     security = _security(workers, scheduler, tls)
-    idx = build_index(folder, out, method, workers=workers, scheduler=scheduler,
+    idx = build_index(folder, out, method=method, workers=workers, scheduler=scheduler,
                       progress=_progress(as_json), k=k, security=security)
     st = idx.stats
     result = {"index": str(out), "method": method, "n_shapes": len(idx.names),

@@ -43,6 +43,7 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial.distance import directed_hausdorff
 from threadpoolctl import threadpool_limits
 
+from .._deprecation import deprecated_signature
 from ..errors import InputError, MeshError, OperatorError, SpectrumError
 from ..linalg import factorize
 from ..mesh.core import Mesh
@@ -101,7 +102,8 @@ def _volume(X: torch.Tensor, faces: np.ndarray) -> torch.Tensor:
     return (p[:, 0] * torch.linalg.cross(p[:, 1], p[:, 2])).sum() / 6
 
 
-def planar_deformation_basis(mesh: Mesh, modes: int | None = None) -> np.ndarray:
+@deprecated_signature(keyword_only=("modes",))
+def planar_deformation_basis(mesh: Mesh, *, modes: int | None = None) -> np.ndarray:
     """(n, r) displacement basis of a planar mesh: boundary displacements (each loop's
     Fourier modes up to frequency ``modes`` in its arc length, ordered by frequency; or
     every boundary vertex when None) continued inside by the harmonic extension
@@ -133,7 +135,8 @@ def planar_deformation_basis(mesh: Mesh, modes: int | None = None) -> np.ndarray
     return G
 
 
-def surface_deformation_basis(mesh: Mesh, modes: int | None = None) -> np.ndarray:
+@deprecated_signature(keyword_only=("modes",))
+def surface_deformation_basis(mesh: Mesh, *, modes: int | None = None) -> np.ndarray:
     """(n, r) displacement basis of a surface: its first ``modes`` Laplace–Beltrami
     eigenvectors (smooth, ordered by frequency), or the identity when None."""
     if modes is None:
@@ -413,7 +416,8 @@ def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | 
     if opts.rescale:
         mesh = _rescaled(mesh, problem, mu, use)
     top = None if stages == [0] else stages[-1]
-    G = planar_deformation_basis(mesh, top) if planar else surface_deformation_basis(mesh, top)
+    G = (planar_deformation_basis(mesh, modes=top) if planar else
+         surface_deformation_basis(mesh, modes=top))
     model = _Model(mesh, planar, G, opts.smooth, opts.barrier, opts.volume)
     loops = len(mesh.boundary_loops)
     width = [G.shape[1]] if top is None else [loops * (2 * m + 1) if planar else m

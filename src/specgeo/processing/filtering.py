@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..errors import InputError
 from ..filters import ZERO_TOL, SpectralFilter, enhance, exaggerate, smooth_lowpass  # noqa: F401
 from ..kernels import apply_filter
@@ -43,7 +44,8 @@ def _tail(g: SpectralFilter, basis: Basis, tail) -> float:
     return t
 
 
-def filter_coordinates(basis: Basis, g, x, tail="auto") -> np.ndarray:
+@deprecated_signature(keyword_only=("tail",))
+def filter_coordinates(basis: Basis, g, x, *, tail="auto") -> np.ndarray:
     """The truncated evaluator on (n, c) fields: ``Φ F(Λ) Φᵀ B x + tail·(x − Φ Φᵀ B x)``
     (see the module docstring for ``tail``); the first term is
     :func:`specgeo.kernels.apply_filter` on the basis."""
@@ -98,7 +100,7 @@ def filter_geometry(shape, g, *, basis: Basis | None = None, k: int | None = Non
                              "eigenpairs), or a rank filter lowpass(k=…)")
         k = g.rank
     b = basis_of(shape, check_k(k) if k is not None else basis.k, basis)
-    return like(shape, filter_coordinates(b, g, coordinates(shape, b.n), tail), b)
+    return like(shape, filter_coordinates(b, g, coordinates(shape, b.n), tail=tail), b)
 
 
 __all__ = ["smooth_lowpass", "enhance", "exaggerate", "filter_coordinates", "filter_geometry",

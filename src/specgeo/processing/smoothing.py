@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .._deprecation import deprecated_signature
 from ..errors import InputError, MeshError
 from ..filters import heat
 from ..kernels.heat import optimal_diffusion_scale
@@ -126,7 +127,8 @@ def _steps(mesh, alphas, weights, boundary, preserve_volume):
     return Mesh(v, mesh.faces)
 
 
-def laplacian_smoothing(mesh: Mesh, alpha: float = 0.5, iterations: int = 1, *,
+@deprecated_signature(keyword_only=("alpha", "iterations"))
+def laplacian_smoothing(mesh: Mesh, *, alpha: float = 0.5, iterations: int = 1,
                         weights: str = "umbrella", boundary: str = "fixed",
                         preserve_volume: bool = False) -> Mesh:
     """Explicit smoothing ``V ← (I − α L_n) V``, ``iterations`` times (module docstring)."""
@@ -136,7 +138,8 @@ def laplacian_smoothing(mesh: Mesh, alpha: float = 0.5, iterations: int = 1, *,
                   preserve_volume)
 
 
-def taubin_smoothing(mesh: Mesh, lam: float = 0.5, mu: float = -0.53, iterations: int = 10, *,
+@deprecated_signature(keyword_only=("lam", "mu", "iterations"))
+def taubin_smoothing(mesh: Mesh, *, lam: float = 0.5, mu: float = -0.53, iterations: int = 10,
                      weights: str = "umbrella", boundary: str = "fixed") -> Mesh:
     """Taubin's λ/μ smoothing: ``iterations`` pairs of explicit steps with α = λ then α = μ
     (``0 < λ < −μ``; pass band ``1/λ + 1/μ``, 0.113 for the defaults)."""
@@ -145,7 +148,8 @@ def taubin_smoothing(mesh: Mesh, lam: float = 0.5, mu: float = -0.53, iterations
     return _steps(mesh, [lam, mu] * check_k(iterations, "iterations"), weights, boundary, False)
 
 
-def implicit_smoothing(mesh: Mesh, t: float, iterations: int = 1, *, op: Operator | None = None,
+@deprecated_signature(keyword_only=("iterations",))
+def implicit_smoothing(mesh: Mesh, t: float, *, iterations: int = 1, op: Operator | None = None,
                        rebuild: bool = False, boundary: str = "fixed",
                        preserve_volume: bool = False) -> Mesh:
     """Implicit (backward Euler) smoothing ``(B + tL) V' = B V``, ``iterations`` times.

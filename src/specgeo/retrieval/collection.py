@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..errors import IndexFormatError, InputError, SpecgeoWarning
 from . import parallel
 from .evaluation import by_category, evaluate, plot_precision_recall
@@ -191,8 +192,9 @@ def _state_from_npz(z: dict) -> dict:
     return state
 
 
-def build_index(folder_or_list, out, method: str = "shapedna", workers: int | None = None,
-                scheduler: str | None = None, progress=None, *, k: int = BASIS_DEFAULTS["k"],
+@deprecated_signature(keyword_only=("method", "workers", "scheduler", "progress"))
+def build_index(folder_or_list, out, *, method: str = "shapedna", workers: int | None = None,
+                scheduler: str | None = None, progress=None, k: int = BASIS_DEFAULTS["k"],
                 mass: str = BASIS_DEFAULTS["mass"], params: dict | None = None,
                 retries: int = 2, security=None) -> Index:
     """Index the meshes of a folder or list file into the folder ``out`` (module docstring).
@@ -268,12 +270,14 @@ def build_index(folder_or_list, out, method: str = "shapedna", workers: int | No
     return index
 
 
-def query(index_path, mesh_path, top: int = 10, method: str | None = None) -> list[dict]:
+@deprecated_signature(keyword_only=("top", "method"))
+def query(index_path, mesh_path, *, top: int = 10, method: str | None = None) -> list[dict]:
     """The ``top`` shapes of the index nearest to a mesh file or an indexed shape's name."""
     return Index(index_path).query(mesh_path, top, method)
 
 
-def retrieve(folder, labels=None, method: str = "shapedna", plot=None, *, index=None,
+@deprecated_signature(keyword_only=("method", "plot"))
+def retrieve(folder, labels=None, *, method: str = "shapedna", plot=None, index=None,
              workers: int | None = None, scheduler: str | None = None, progress=None,
              params: dict | None = None, k: int = BASIS_DEFAULTS["k"], security=None) -> dict:
     """Index a folder (in ``index``, else a temporary folder) and evaluate leave-one-out
@@ -286,7 +290,8 @@ def retrieve(folder, labels=None, method: str = "shapedna", plot=None, *, index=
     precision–recall curves (overall and per category) to that PNG."""
 
     with tempfile.TemporaryDirectory() as tmp:
-        idx = build_index(folder, index or tmp, method, workers, scheduler, progress, k=k,
+        idx = build_index(folder, index or tmp, method=method, workers=workers,
+                          scheduler=scheduler, progress=progress, k=k,
                           params=params and {method: params}, security=security)
         if not idx.names:
             raise InputError(f"{folder}: no shape could be indexed ({len(idx.failed)} failed)")
