@@ -147,6 +147,23 @@ def test_deprecated_aliases_map_banned_names_onto_parameters():
     assert expected.items() <= aliases.items()
 
 
+def test_no_banned_names_in_the_modules_the_walk_skips():
+    """``correspondence.registration`` and ``correspondence.study`` export names that the
+    subpackage does not re-export (``build_tensor``, ``pair_scores``, …): their signatures
+    follow §1 too, with the old spellings kept as aliases."""
+    for module in ("specgeo.correspondence.registration", "specgeo.correspondence.study"):
+        mod = importlib.import_module(module)
+        for attr in mod.__all__:
+            sig = _signature(getattr(mod, attr))
+            if sig is not None:
+                assert not set(sig.parameters) & BANNED.keys(), (module, attr)
+    from specgeo.correspondence.study import pair_scores
+    from specgeo.correspondence.tensor_matching import build_tensor
+
+    assert build_tensor.__deprecated_aliases__ == {"n_neighbours": "n_neighbors"}
+    assert pair_scores.__deprecated_aliases__ == {"n_eig": "k"}
+
+
 def test_upper_layer_options_are_keyword_only():
     """After the data, only sizes (k, k_*, n_*, bits) and optional data (docs/contract.md
     §5) may be positional; result dataclasses are exempt (their fields are the data)."""

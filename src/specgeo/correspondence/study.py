@@ -135,15 +135,16 @@ class _GeodesicRows:
         return np.array([self.rows[int(s)][p] for s, p in zip(truth_vertices, predicted)])
 
 
-def pair_scores(source, target, truth: PointMap, kind: str, n_eig: int, samples, rows,
+@deprecated_signature(renamed={"n_eig": "k"})
+def pair_scores(source, target, truth: PointMap, kind: str, k: int, samples, rows,
                 n_descriptors: int = 100) -> tuple[float, float, np.ndarray, np.ndarray]:
     """``(hit rate at 0.25, CMC at 1 %, predicted targets, ranks)`` of the [Study] matching
-    by ``kind`` with ``n_eig`` eigenfunctions, at the source vertices ``samples``.
+    by ``kind`` with ``k`` eigenfunctions, at the source vertices ``samples``.
 
-    The predicted targets are those of ``pipeline.match(source, target, method=kind, k=n_eig)`` at
+    The predicted targets are those of ``pipeline.match(source, target, method=kind, k=k)`` at
     the samples and the ranks those of ``evaluation.match_ranks``: both come from one row of
     feature distances per sample (``rows`` a :class:`_GeodesicRows` of the target)."""
-    fs, ft, metric = descriptor_features(source, target, kind, n_eig, n_descriptors)
+    fs, ft, metric = descriptor_features(source, target, kind, k, n_descriptors)
     d = metric(fs[samples], ft)                                    # (n_samples, n_target)
     true = truth.indices[samples]
     predicted = np.argmin(d, axis=1)

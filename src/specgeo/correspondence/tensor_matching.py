@@ -106,8 +106,9 @@ class TensorProblem:
         return g.reshape(self.shape)
 
 
+@deprecated_signature(renamed={"n_neighbours": "n_neighbors"})
 def build_tensor(source_distances, target_distances, source_kernel, target_kernel, *,
-                 candidates=None, n_triangles: int | None = None, n_neighbours: int = 8,
+                 candidates=None, n_triangles: int | None = None, n_neighbors: int = 8,
                  eps: float = 1e-3, seed: int = 0, max_target_triangles: int = 200_000
                  ) -> TensorProblem:
     """The heat kernel tensor from (N₁, N₁) and (N₂, N₂) feature distances ``d_t`` and
@@ -132,7 +133,7 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
     if len(src) == 0 or len(tgt) == 0:
         raise InputError("no valid triangle: the heat kernels between features are below eps "
                          "(raise t or lower eps)")
-    dist, nn = cKDTree(th_t).query(th_s, k=min(n_neighbours, len(tgt)))
+    dist, nn = cKDTree(th_t).query(th_s, k=min(n_neighbors, len(tgt)))
     dist, nn = dist.reshape(len(src), -1), nn.reshape(len(src), -1)
     pairs_s = np.repeat(src, nn.shape[1], axis=0)                # (m·k, 3) source features
     pairs_t = tgt[nn.ravel()]                                    # (m·k, 3) target features
@@ -286,10 +287,10 @@ def match_features(source_basis: Basis, target_basis: Basis, source_features, ta
         ct = _centres(target_mesh, target_basis, spacing * np.sqrt(target_mesh.area))
         tc = 16 * t if t_centres is None else float(t_centres)
         allowed = _upper_level(source_basis, target_basis, cs, ct, fs, ft, tc,
-                               dict(n_neighbours=n_neighbors, eps=eps, seed=seed), iterations)
+                               dict(n_neighbors=n_neighbors, eps=eps, seed=seed), iterations)
         info.update(centres=(len(cs), len(ct)),
                     candidates=None if allowed is None else int(allowed.sum()))
-    tensor = build_tensor(ds, dt, hs, ht, candidates=allowed, n_neighbours=n_neighbors,
+    tensor = build_tensor(ds, dt, hs, ht, candidates=allowed, n_neighbors=n_neighbors,
                           eps=eps, seed=seed)
     X, history = power_iteration(tensor, iterations,
                                  init=None if allowed is None else allowed.astype(float))
