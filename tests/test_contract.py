@@ -245,13 +245,10 @@ def test_the_deprecation_helper():
 #: ``Attributes`` section for result dataclasses and named tuples): the full pass is pending (issue 15 item
 #: 5; correspondence.partial belongs to another helper's branch); the list only shrinks
 NUMPYDOC_PENDING = {
-    "specgeo", "specgeo.errors", "specgeo.filters", "specgeo.mesh", "specgeo.operators",
+    "specgeo.filters", "specgeo.mesh", "specgeo.operators",
     "specgeo.spectrum", "specgeo.kernels", "specgeo.distances", "specgeo.wavelets",
     "specgeo.datasets",
-    "specgeo.correspondence.heat_registration", "specgeo.correspondence.tensor_matching",
     "specgeo.correspondence.partial",
-    "specgeo.retrieval.collection", "specgeo.processing.filtering",
-    "specgeo.processing.smoothing", "specgeo.inverse.isospectral",
 }
 
 

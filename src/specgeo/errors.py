@@ -17,7 +17,17 @@ class MeshError(SpecgeoError, ValueError):
 
 
 class MeshFormatError(MeshError):
-    """A mesh file that cannot be read; the message names the file and, where known, the line."""
+    """A mesh file that cannot be read; the message names the file and, where known, the line.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (kept as ``self.path``, a string).
+    problem : str
+        What is wrong (``self.problem``).
+    line : int, optional
+        The line at fault, for text formats (``self.line``).
+    """
 
     def __init__(self, path, problem: str, line: int | None = None):
         self.path = str(path)

@@ -133,13 +133,52 @@ def register(source_mesh: Mesh, source_basis: Basis, target_mesh: Mesh, target_b
              spacing: float = 0.15, min_score_quantile: float = 0.5) -> Registration:
     """Dense registration **source → target** from a few feature pairs (module docstring).
 
-    ``features``: (p, 2) integer array of (source vertex, target vertex), p ≥ 1 (a few
-    well-spread pairs; at least 3 to tell the sides of a shape apart).  ``levels = 1`` is the
-    single-level method [31]; ``levels > 1`` the hierarchy of [Zhong] §5.2 with ``ratio``
-    (the paper's d) between level sizes.  ``t`` is the heat time (default
-    :func:`default_time` of the source basis); ``spacing`` the minimum edge-geodesic
-    distance between features, as a fraction of √area(source); ``min_score_quantile`` the
-    quantile of the level's scores a match must exceed to become a feature."""
+    Every vertex is matched by heat kernel coordinates ``HKC(x) = (h_t(x, c_i))_i`` in the
+    distance form ``√(−4t log ĥ_t)``, propagated from the features through the 1-ring
+    graph, coarse to fine when ``levels > 1`` (M. Zhong, *Harmonic Shape Analysis: From
+    Fourier to Wavelets*, §5.2, eq. 5.2.1–5.2.3).
+
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+        The two shapes; each one connected component without unreferenced vertices.
+    source_basis, target_basis : Basis
+        Their eigenbases (``n`` equal to the mesh's vertex count); the heat kernel is the
+        truncated expansion ``Σ_i e^{−tλ_i} φ_i(x) φ_i(y)``.
+    features : array_like of int, shape (p, 2)
+        ``(source vertex, target vertex)`` pairs, p ≥ 1, each source vertex once (a few
+        well-spread pairs; at least 3 to tell the sides of a shape apart).
+    levels : int, default 3
+        Number of hierarchy levels; 1 is the single-level method.
+    ratio : float, default 4.0
+        Size ratio ``n_l / n_{l+1}`` between consecutive levels (the paper's d), > 1.
+    t : float, optional
+        Heat time, > 0, in squared mesh units; default :func:`default_time` of the source
+        basis (``0.03 · area``).
+    spacing : float, default 0.15
+        Minimum edge-geodesic distance between features, as a fraction of √area(source).
+    min_score_quantile : float, default 0.5
+        In [0, 1): the quantile of a level's scores ``exp(−‖ΔHKC‖²)`` a match must exceed
+        to become a feature of the next level.
+
+    Returns
+    -------
+    Registration
+        The point map source → target, the final feature pairs, the per-vertex scores and
+        per-level information.
+
+    Raises
+    ------
+    TypeError
+        A mesh or basis of the wrong type.
+    InputError
+        Vertex counts of mesh and basis differ, or an option is out of range.
+    IndexRangeError
+        A feature vertex out of range.
+    MeshError
+        A mesh with several components or unreferenced vertices, or a level graph the
+        propagation cannot cover.
+    """
     for m, b, name in ((source_mesh, source_basis, "source"),
                        (target_mesh, target_basis, "target")):
         if not isinstance(m, Mesh) or not isinstance(b, Basis):

@@ -261,12 +261,57 @@ def match_features(source_basis: Basis, target_basis: Basis, source_features, ta
                    eps: float = 1e-3, iterations: int = 100, min_confidence: float = 0.0,
                    seed: int = 0) -> FeatureMatch:
     """Heat kernel tensor matching **source → target** of the feature vertices (module
-    docstring).  ``t`` defaults to ``4 ln10 / λ_k`` of the source basis (the shortest
-    time the basis resolves, [Study]'s t₁).  ``hierarchy=True`` adds the upper level of
-    cluster centres (needs the two meshes; centres are at least ``spacing · √area`` apart
-    and, being far apart, are compared at the longer time ``t_centres``, default 16 t,
-    i.e. four times the diffusion length).  Pairs of soft assignment value
-    ``≤ min_confidence`` are dropped (outliers)."""
+    docstring; M. Zhong, *Harmonic Shape Analysis: From Fourier to Wavelets*, §5.1).
+
+    Triangles of source features are compared with triangles of target features through
+    their heat kernel distances; the leading eigenvector of the resulting sparse
+    third-order affinity tensor (power iteration) is rounded to a one-to-one assignment.
+
+    Parameters
+    ----------
+    source_basis, target_basis : Basis
+        Eigenbases of the two shapes.
+    source_features, target_features : array_like of int, shapes (N₁,) and (N₂,)
+        Distinct feature vertices of each shape, at least 3 each.
+    t : float, optional
+        Heat time, > 0; default ``4 ln10 / λ_k`` of the source basis (the shortest time
+        the basis resolves, [Study]'s t₁).
+    hierarchy : bool, default False
+        Add the upper level of cluster centres, whose matches restrict the candidate
+        feature matches (needs ``source_mesh`` and ``target_mesh``).
+    source_mesh, target_mesh : Mesh, optional
+        The meshes, for ``hierarchy=True``.
+    t_centres : float, optional
+        Heat time of the centres; default 16 t (four times the diffusion length, the
+        centres being far apart).
+    spacing : float, default 0.15
+        Minimum distance between centres, as a fraction of √area.
+    n_neighbors : int, default 8
+        Target triangles kept per source triangle (nearest in heat-kernel distances).
+    eps : float, default 1e-3
+        Triangles whose normalized heat kernels between features fall below ``eps`` are
+        discarded.
+    iterations : int, default 100
+        Maximum number of power iterations.
+    min_confidence : float, default 0.0
+        Pairs of soft assignment value ``≤ min_confidence`` are dropped (outliers).
+    seed : int, default 0
+        Seed of the random source triangles.
+
+    Returns
+    -------
+    FeatureMatch
+        ``pairs`` (p, 2) of (source vertex, target vertex), their ``confidence`` (p,) and
+        ``info`` (time, tensor size, iterations, score, centres).
+
+    Raises
+    ------
+    InputError
+        Repeated features, fewer than 3 per shape, ``t ≤ 0``, ``hierarchy=True`` without
+        meshes, or no valid triangle (raise ``t`` or lower ``eps``).
+    IndexRangeError
+        A feature vertex out of range.
+    """
     fs, ft = np.asarray(source_features, np.int64), np.asarray(target_features, np.int64)
     for f, b, name in ((fs, source_basis, "source"), (ft, target_basis, "target")):
         if f.ndim != 1 or len(np.unique(f)) != len(f):

@@ -57,9 +57,26 @@ from .spectra import SpectralProblem
 class IsospectralResult:
     """Outcome of :func:`isospectralize`.
 
-    ``history`` holds per-step ``loss``, ``misfit`` (the eigenvalue term) and
-    ``max_rel_error`` = max_i |λ_i − μ_i|/μ_i; ``snapshots`` the vertex positions at
-    ``snapshot_steps`` (the initial, rescaled mesh first, the final one last).
+    Attributes
+    ----------
+    mesh : Mesh
+        The deformed mesh (same faces).
+    eigenvalues : numpy.ndarray, shape (k,)
+        Its first k eigenvalues λ_i.
+    target : numpy.ndarray, shape (k,)
+        The target eigenvalues μ_i.
+    initial_eigenvalues : numpy.ndarray, shape (k,)
+        The eigenvalues of the starting (rescaled) mesh.
+    history : dict
+        Per step: ``loss``, ``misfit`` (the eigenvalue term) and ``max_rel_error`` =
+        max_i |λ_i − μ_i|/μ_i.
+    snapshots : list of numpy.ndarray
+        Vertex positions at ``snapshot_steps`` (the initial, rescaled mesh first, the final
+        one last).
+    snapshot_steps : list of int
+        The iterations of the snapshots.
+    seconds : float
+        Wall-clock time of the optimization.
     """
 
     mesh: Mesh
@@ -107,7 +124,23 @@ def planar_deformation_basis(mesh: Mesh, *, modes: int | None = None) -> np.ndar
     """(n, r) displacement basis of a planar mesh: boundary displacements (each loop's
     Fourier modes up to frequency ``modes`` in its arc length, ordered by frequency; or
     every boundary vertex when None) continued inside by the harmonic extension
-    ``−L_II⁻¹ L_IB`` of the mesh's cotangent Laplacian."""
+    ``−L_II⁻¹ L_IB`` of the mesh's cotangent Laplacian.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A planar mesh (z constant) with at least one boundary loop.
+    modes : int, optional
+        Highest Fourier frequency per boundary loop: ``r = loops · (2·modes + 1)`` columns
+        (``cos mθ`` for m = 0…modes, ``sin mθ`` for m = 1…modes, θ the normalized arc
+        length); None: one column per boundary vertex.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, r)
+        The basis, columns ordered by frequency; harmonic (``L G = 0``) at interior
+        vertices.
+    """
     loops = mesh.boundary_loops
     bnd = np.concatenate(loops)
     cols, freq = [], []
@@ -138,7 +171,21 @@ def planar_deformation_basis(mesh: Mesh, *, modes: int | None = None) -> np.ndar
 @deprecated_signature(keyword_only=("modes",))
 def surface_deformation_basis(mesh: Mesh, *, modes: int | None = None) -> np.ndarray:
     """(n, r) displacement basis of a surface: its first ``modes`` Laplace–Beltrami
-    eigenvectors (smooth, ordered by frequency), or the identity when None."""
+    eigenvectors (smooth, ordered by frequency), or the identity when None.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+    modes : int, optional
+        Number of eigenvectors (cotangent Laplacian, lumped mass), r = modes; None: the
+        identity, r = n (every vertex free).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, r)
+        The basis.
+    """
     if modes is None:
         return np.eye(mesh.n_vertices)
     return eigenbasis(cotan_laplacian(mesh, mass="lumped"), int(modes)).eigenvectors
@@ -206,8 +253,18 @@ def _progress(total: int, enabled: bool):
 
 @dataclass(frozen=True)
 class IsospectralOptions:
-    """The options of :func:`isospectralize` (see its parameters; same names and defaults),
-    gathered to be built once and reused: ``isospectralize(mesh, mu, options=opts)``."""
+    """The options of :func:`isospectralize`, gathered to be built once and reused:
+    ``isospectralize(mesh, mu, options=opts)``.
+
+    Attributes
+    ----------
+    boundary, mass, weights, modes, steps, optimizer, lr, smooth, barrier, volume, rescale,
+    jitter, seed, snapshot_every, method, progress, callback
+        The keywords of :func:`isospectralize`, with the same meanings and defaults
+        (``boundary=None``, ``mass="fem"``, ``steps=60``, ``optimizer="lbfgs"``,
+        ``barrier=1e-3``, ``volume=1e-2``, ``jitter=1e-3``, ``seed=0``, …); validated when
+        :func:`isospectralize` runs.
+    """
 
     boundary: str | None = None
     mass: str = "fem"
@@ -450,8 +507,23 @@ def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | 
 def aligned_hausdorff(a, b, n_angles: int = 360) -> tuple[float, np.ndarray]:
     """Hausdorff distance between closed outlines a (p, 2) and b (q, 2) after the best
     rigid motion with reflection: centroids superposed, then the rotation (grid of
-    ``n_angles`` plus a local refinement) and mirror minimizing it.  Returns the distance
-    and a moved onto b.  Both are first resampled at 400 points evenly spaced in arc length."""
+    ``n_angles`` plus a local refinement) and mirror minimizing it.  Both are first
+    resampled at 400 points evenly spaced in arc length.
+
+    Parameters
+    ----------
+    a, b : array_like, shapes (p, 2) and (q, 2)
+        Closed outlines, vertices in order (extra columns, e.g. z, are dropped).
+    n_angles : int, default 360
+        Rotations of the initial grid, before a bounded scalar refinement around the best.
+
+    Returns
+    -------
+    distance : float
+        The symmetric Hausdorff distance after the motion, in outline units.
+    moved : numpy.ndarray, shape (400, 2)
+        The resampled ``a`` moved onto ``b``.
+    """
     a, b = (_resample_closed(np.asarray(x, dtype=np.float64)[:, :2]) for x in (a, b))
     a = a - _polygon_centroid(a)
     b0 = _polygon_centroid(b)

@@ -47,8 +47,33 @@ def _tail(g: SpectralFilter, basis: Basis, tail) -> float:
 @deprecated_signature(keyword_only=("tail",))
 def filter_coordinates(basis: Basis, g, x, *, tail="auto") -> np.ndarray:
     """The truncated evaluator on (n, c) fields: ``Φ F(Λ) Φᵀ B x + tail·(x − Φ Φᵀ B x)``
-    (see the module docstring for ``tail``); the first term is
-    :func:`specgeo.kernels.apply_filter` on the basis."""
+    (B. Vallet, B. Lévy, *Spectral geometry processing with manifold harmonics*, Computer
+    Graphics Forum 2008); the first term is :func:`specgeo.kernels.apply_filter` on the
+    basis.
+
+    Parameters
+    ----------
+    basis : Basis
+        The first k eigenpairs (Φ, Λ) and the mass matrix B.
+    g : SpectralFilter or callable
+        One filter ``F(λ)`` (not a bank).
+    x : array_like, shape (n,) or (n, c)
+        The fields to filter, e.g. the (n, 3) vertex coordinates.
+    tail : "auto" or float, default "auto"
+        The factor applied to the band beyond the basis, ``x − Φ Φᵀ B x``: ``"auto"`` is
+        0 for a rank filter (``lowpass(k=…)``) and ``F(λ_k)`` otherwise (the filter
+        extended as a constant beyond the last eigenvalue).
+
+    Returns
+    -------
+    numpy.ndarray
+        The filtered fields, the shape of ``x``.
+
+    Raises
+    ------
+    InputError
+        ``g`` is a filter bank, or ``tail`` is not ``"auto"`` nor a finite number.
+    """
     g = SpectralFilter.wrap(g)
     if g.is_bank:
         raise InputError("geometry filtering takes a single filter; index the bank (g[j])")

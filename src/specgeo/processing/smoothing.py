@@ -55,7 +55,24 @@ def _mesh(mesh) -> Mesh:
 
 def volume(mesh: Mesh) -> float:
     """Signed volume ``Σ_f det(v₀, v₁, v₂)/6`` enclosed by a closed, consistently oriented
-    mesh (positive for outward normals)."""
+    mesh (positive for outward normals).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A closed, consistently oriented triangle mesh (on an open one the sum is the
+        volume of the cone from the origin, not an enclosed volume).
+
+    Returns
+    -------
+    float
+        The volume, in cubed mesh units.
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a :class:`~specgeo.mesh.Mesh`.
+    """
     return _signed_volume(_mesh(mesh).vertices, mesh.faces)
 
 
@@ -66,7 +83,21 @@ def _signed_volume(vertices, faces) -> float:
 
 def mean_curvature(mesh: Mesh) -> np.ndarray:
     """Unsigned mean curvature ``|H| = ‖B⁻¹ L X‖ / 2`` per vertex (cotangent stiffness,
-    mixed Voronoi mass; Meyer et al. 2003); 1/r on a sphere of radius r."""
+    mixed Voronoi mass; M. Meyer, M. Desbrun, P. Schröder, A. H. Barr, *Discrete
+    differential-geometry operators for triangulated 2-manifolds*, VisMath 2003); 1/r on a
+    sphere of radius r.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        ``|H|`` per vertex, in inverse mesh units (meaningless on boundary vertices, where
+        ``L X`` also holds the boundary's geodesic curvature).
+    """
     op = cotan_laplacian(_mesh(mesh), mass="voronoi")
     hn = (op.stiffness @ mesh.vertices) / np.maximum(op.mass.diagonal(), 1e-300)[:, None]
     return 0.5 * np.linalg.norm(hn, axis=1)
@@ -74,7 +105,18 @@ def mean_curvature(mesh: Mesh) -> np.ndarray:
 
 def curvature_noise(mesh: Mesh) -> float:
     """Relative spread of the mean curvature: the area-weighted standard deviation of |H|
-    over its area-weighted mean (interior vertices).  0 for an ideal sphere; noise raises it."""
+    over its area-weighted mean (interior vertices).  0 for an ideal sphere; noise raises it.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh (its boundary vertices get weight 0).
+
+    Returns
+    -------
+    float
+        ``std_w(|H|) / mean_w(|H|)``, dimensionless, with the Voronoi areas as weights.
+    """
     h = mean_curvature(mesh)
     w = cotan_laplacian(mesh, mass="voronoi").mass.diagonal().copy()
     w[mesh.boundary_vertices] = 0.0
@@ -131,7 +173,41 @@ def _steps(mesh, alphas, weights, boundary, preserve_volume):
 def laplacian_smoothing(mesh: Mesh, *, alpha: float = 0.5, iterations: int = 1,
                         weights: str = "umbrella", boundary: str = "fixed",
                         preserve_volume: bool = False) -> Mesh:
-    """Explicit smoothing ``V ← (I − α L_n) V``, ``iterations`` times (module docstring)."""
+    """Explicit smoothing ``V ← (I − α L_n) V``, ``L_n = diag(L)⁻¹ L``, ``iterations`` times
+    (module docstring; G. Taubin, *A signal processing approach to fair surface design*,
+    SIGGRAPH 1995).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    alpha : float, default 0.5
+        Step in (0, 1]: the fraction each vertex moves towards the weighted mean of its
+        neighbours.
+    iterations : int, default 1
+        Number of steps, ≥ 1.
+    weights : {"umbrella", "cotan"}, default "umbrella"
+        The stiffness ``L``: graph ``D − A`` or cotangent.
+    boundary : {"fixed", "free"}, default "fixed"
+        Keep the boundary vertices in place (Dirichlet) or smooth them too (Neumann).
+    preserve_volume : bool, default False
+        Rescale about the centroid to the input volume after each step (closed meshes).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``alpha``, ``iterations``, ``weights`` or ``boundary`` out of range, or
+        ``preserve_volume`` on an open mesh, or a step that turns the volume's sign.
+    MeshError
+        A vertex with a non-positive Laplacian diagonal (degenerate faces).
+    """
     if not (np.isfinite(alpha) and 0 < alpha <= 1):
         raise InputError(f"alpha must be in (0, 1], got {alpha}")
     return _steps(mesh, [alpha] * check_k(iterations, "iterations"), weights, boundary,
@@ -142,7 +218,38 @@ def laplacian_smoothing(mesh: Mesh, *, alpha: float = 0.5, iterations: int = 1,
 def taubin_smoothing(mesh: Mesh, *, lam: float = 0.5, mu: float = -0.53, iterations: int = 10,
                      weights: str = "umbrella", boundary: str = "fixed") -> Mesh:
     """Taubin's λ/μ smoothing: ``iterations`` pairs of explicit steps with α = λ then α = μ
-    (``0 < λ < −μ``; pass band ``1/λ + 1/μ``, 0.113 for the defaults)."""
+    (``0 < λ < −μ``; pass band ``k_pb = 1/λ + 1/μ``, 0.113 for the defaults; G. Taubin, *A
+    signal processing approach to fair surface design*, SIGGRAPH 1995).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    lam : float, default 0.5
+        The shrinking step λ, in (0, 1].
+    mu : float, default -0.53
+        The inflating step μ, in [−1, −λ).
+    iterations : int, default 10
+        Number of λ/μ pairs, ≥ 1.
+    weights : {"umbrella", "cotan"}, default "umbrella"
+        The stiffness ``L``: graph ``D − A`` or cotangent.
+    boundary : {"fixed", "free"}, default "fixed"
+        Keep the boundary vertices in place (Dirichlet) or smooth them too (Neumann).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``lam``, ``mu``, ``iterations``, ``weights`` or ``boundary`` out of range.
+    MeshError
+        A vertex with a non-positive Laplacian diagonal (degenerate faces).
+    """
     if not (0 < lam <= 1 and -1 <= mu < -lam):
         raise InputError(f"need 0 < lam ≤ 1 and -1 ≤ mu < -lam, got lam={lam}, mu={mu}")
     return _steps(mesh, [lam, mu] * check_k(iterations, "iterations"), weights, boundary, False)
@@ -154,11 +261,43 @@ def implicit_smoothing(mesh: Mesh, t: float, *, iterations: int = 1, op: Operato
                        preserve_volume: bool = False) -> Mesh:
     """Implicit (backward Euler) smoothing ``(B + tL) V' = B V``, ``iterations`` times.
 
-    ``op`` defaults to the cotangent Laplacian with lumped mass; ``rebuild=True`` rebuilds it
-    from the current shape before each step (a discrete mean-curvature flow, Desbrun et al.
-    1999).  Stable for any ``t > 0``: a closed shape tends to its centroid as t → ∞.  Without
-    ``rebuild`` the factorization of ``B + tL`` is made once for all iterations
-    (:class:`~specgeo.kernels.heat_solver.ImplicitHeatStep`)."""
+    Stable for any ``t > 0``, each harmonic damped by ``1/(1 + tλ)`` per step (M. Desbrun,
+    M. Meyer, P. Schröder, A. H. Barr, *Implicit fairing of irregular meshes using diffusion
+    and curvature flow*, SIGGRAPH 1999): a closed shape tends to its centroid as t → ∞.
+    Without ``rebuild`` the factorization of ``B + tL`` is made once for all iterations
+    (:class:`~specgeo.kernels.heat_solver.ImplicitHeatStep`).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    t : float
+        The time step, finite and > 0, in squared mesh units.
+    iterations : int, default 1
+        Number of steps, ≥ 1.
+    op : Operator, optional
+        The operator (L, B); default the cotangent Laplacian with lumped mass.
+    rebuild : bool, default False
+        Rebuild the cotangent operator from the current shape before each step (a discrete
+        mean-curvature flow); excludes ``op``.
+    boundary : {"fixed", "free"}, default "fixed"
+        Keep the boundary vertices in place (Dirichlet) or smooth them too (Neumann).
+    preserve_volume : bool, default False
+        Rescale about the centroid to the input volume after each step (closed meshes).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``t`` or ``iterations`` out of range, ``op`` with ``rebuild=True``, an ``op`` of
+        another vertex count, ``preserve_volume`` on an open mesh, or a collapsed volume.
+    """
     if not (np.isfinite(t) and t > 0):
         raise InputError(f"t must be finite and positive, got {t}")
     if rebuild and op is not None:
@@ -188,6 +327,36 @@ def diffusion_smoothing(mesh: Mesh, t: float | None = None, *, op: Operator | No
     ``e^{−tλ_k}``), else spectrum-free by Krylov projection on ``op`` (default: cotangent
     Laplacian, FEM mass).  ``t=None`` picks the scale at the corner of the residual/energy
     curve over ``times`` (:func:`specgeo.kernels.heat.optimal_diffusion_scale`).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    t : float, optional
+        The diffusion time, finite and > 0, in squared mesh units; default the corner of
+        the residual/energy curve.
+    op : Operator, optional
+        The operator for the Krylov evaluation (ignored when ``basis`` is given).
+    basis : Basis, optional
+        Evaluate on this eigenbasis instead (truncated filter ``e^{−tλ}``).
+    times : array_like, optional
+        Candidate grid of the scale search when ``t`` is None (default: that of
+        :func:`~specgeo.kernels.heat.optimal_diffusion_scale`).
+    preserve_volume : bool, default False
+        Rescale about the centroid to the input volume (closed meshes).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``t`` not finite and positive, an operator or basis of another vertex count, or
+        ``preserve_volume`` on an open mesh.
     """
     vol0 = _check(mesh, "free", preserve_volume)
     source = basis if basis is not None else (op if op is not None else cotan_laplacian(mesh))

@@ -65,9 +65,30 @@ from .records import (BASIS_DEFAULTS, Record, _load_record, _meta, _reusable,  #
 class Index:
     """An index folder written by :func:`build_index` (see the module docstring).
 
-    ``names`` are the indexed shapes (relative paths), in order; ``failed`` maps the
-    shapes that could not be indexed to their error; ``stats`` (after a build) lists the
-    shapes ``computed``, ``reused`` and ``failed`` by that build."""
+    Parameters
+    ----------
+    path : str or Path
+        The index folder (it holds ``index.json`` and ``shapes/``).
+
+    Attributes
+    ----------
+    names : list of str
+        The indexed shapes (relative paths), in order.
+    failed : dict
+        ``{name: error}`` of the shapes that could not be indexed.
+    stats : dict
+        After a build: the shapes ``computed``, ``reused`` and ``failed`` by that build.
+    method, basis_params, method_params : str, dict, dict
+        The index's default method, its eigenbasis parameters (``k``, ``mass``) and the
+        stored method parameters.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``path`` holds no ``index.json``.
+    IndexFormatError
+        ``index.json`` is malformed or points outside the index.
+    """
 
     def __init__(self, path):
         self.path = Path(path)
@@ -272,7 +293,32 @@ def build_index(folder_or_list, out, *, method: str = "shapedna", workers: int |
 
 @deprecated_signature(keyword_only=("top", "method"))
 def query(index_path, mesh_path, *, top: int = 10, method: str | None = None) -> list[dict]:
-    """The ``top`` shapes of the index nearest to a mesh file or an indexed shape's name."""
+    """The ``top`` shapes of the index nearest to a mesh file or an indexed shape's name.
+
+    Parameters
+    ----------
+    index_path : str or Path
+        The index folder written by :func:`build_index`.
+    mesh_path : str or Path
+        A mesh file (its descriptor is computed with the index's parameters), or the name
+        of an indexed shape (left out of its own answer).
+    top : int, default 10
+        Number of answers, ≥ 1.
+    method : str, optional
+        Retrieval method (``shapedna``, ``gps``, ``bow``, ``bofg``); default the index's.
+
+    Returns
+    -------
+    list of dict
+        One per answer, nearest first: ``rank``, ``name``, ``distance``.
+
+    Raises
+    ------
+    InputError
+        An unknown method or a ``top`` that is not a positive integer.
+    IndexFormatError
+        The index is malformed or a shape file is unreadable.
+    """
     return Index(index_path).query(mesh_path, top, method)
 
 
@@ -283,11 +329,38 @@ def retrieve(folder, labels=None, *, method: str = "shapedna", plot=None, index=
     """Index a folder (in ``index``, else a temporary folder) and evaluate leave-one-out
     retrieval with the labels of ``labels`` (a CSV) or of the file names.
 
-    Returns a JSON-serializable dict: ``nn, first_tier, second_tier, dcg, map`` (means),
-    ``distance_matrix`` (list of lists), ``names``, ``labels``, ``recall``, ``precision``,
-    ``classes``, ``confusion``, ``failed`` and, when the CSV has a ``category`` column,
-    ``categories`` (the same statistics per robustness category).  ``plot`` writes the
-    precision–recall curves (overall and per category) to that PNG."""
+    Parameters
+    ----------
+    folder : str or Path
+        A folder of meshes or a list file, as for :func:`build_index`.
+    labels : str or Path, optional
+        A labels CSV (columns ``file``, ``label``, optionally ``category``; see
+        :mod:`specgeo.retrieval.labels`); default the label of each file name
+        (:func:`~specgeo.retrieval.labels.label_from_name`).
+    method : str, default "shapedna"
+        Retrieval method (``shapedna``, ``gps``, ``bow``, ``bofg``).
+    plot : str or Path, optional
+        A PNG to write the precision–recall curves to (overall and per category).
+    index : str or Path, optional
+        Keep the index in this folder (reused by a later call) instead of a temporary one.
+    workers, scheduler, progress, k, security
+        As for :func:`build_index`.
+    params : dict, optional
+        ``{parameter: value}`` of ``method``, overriding :data:`DEFAULTS`.
+
+    Returns
+    -------
+    dict
+        JSON-serializable: ``nn, first_tier, second_tier, dcg, map`` (means),
+        ``distance_matrix`` (list of lists), ``names``, ``labels``, ``recall``,
+        ``precision``, ``classes``, ``confusion``, ``failed`` and, when the CSV has a
+        ``category`` column, ``categories`` (the same statistics per robustness category).
+
+    Raises
+    ------
+    InputError
+        An unknown method or parameter, or no shape of ``folder`` could be indexed.
+    """
 
     with tempfile.TemporaryDirectory() as tmp:
         idx = build_index(folder, index or tmp, method=method, workers=workers,
