@@ -9,15 +9,49 @@ from .base import SpectralFilter, _outer, _positive, _scales
 
 
 def heat(t) -> SpectralFilter:
-    """Heat filter ``g(λ) = exp(−tλ)`` (one time or a bank of times)."""
+    """Heat filter ``g(λ) = exp(−tλ)`` (one time or a bank of times): ``g(L̃) f`` solves the
+    heat equation ``∂u/∂t = −L̃u`` from ``u(0) = f``.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (q,)
+        Time(s), finite and > 0, in squared mesh units.
+
+    Returns
+    -------
+    SpectralFilter
+        A bank of q filters when the scales are a (q,) array, else one filter.
+
+    Raises
+    ------
+    ValueError
+        A time that is not finite and positive.
+    """
     ts, q = _scales(t)
     _positive("t", ts)
     return SpectralFilter(lambda lam: np.exp(-_outer(lam, ts)), "heat", {"t": ts}, q)
 
 
 def diffusion(t) -> SpectralFilter:
-    """Diffusion-distance filter ``exp(−tλ)`` (Coifman & Lafon 2006): as :func:`heat`, named
-    for distances, where ``d_t² = Σ e^{−2tλ_i} (φ_i(p) − φ_i(q))²``."""
+    """Diffusion-distance filter ``exp(−tλ)`` (R. R. Coifman, S. Lafon, *Diffusion maps*,
+    Applied and Computational Harmonic Analysis 2006): as :func:`heat`, named for
+    distances, where ``d_t² = Σ e^{−2tλ_i} (φ_i(p) − φ_i(q))²``.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (q,)
+        Time(s), finite and > 0, in squared mesh units.
+
+    Returns
+    -------
+    SpectralFilter
+        A bank of q filters when the scales are a (q,) array, else one filter.
+
+    Raises
+    ------
+    ValueError
+        A time that is not finite and positive.
+    """
     f = heat(t)
     f.name = "diffusion"
     return f
@@ -33,7 +67,22 @@ def schrodinger(t) -> SpectralFilter:
     ICCV Workshops 2011, build the WKS from these states).  Evaluated by the truncated
     evaluator or by Chebyshev (Tal-Ezer & Kosloff, "An accurate and efficient scheme for
     propagating the time dependent Schrödinger equation", J. Chem. Phys. 81, 1984), whose
-    order grows like ``t·λ_max/2``.  ``t`` may be any real (negative: backwards).
+    order grows like ``t·λ_max/2``.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (q,)
+        Time(s), any finite real (negative: backwards).
+
+    Returns
+    -------
+    SpectralFilter
+        A complex-valued filter (a bank of q when ``t`` is an array).
+
+    Raises
+    ------
+    ValueError
+        A time that is not finite.
     """
     ts, q = _scales(t)
     if not np.all(np.isfinite(ts)):

@@ -9,8 +9,25 @@ from .base import SpectralFilter, _outer, _positive, _scales
 
 
 def mexican_hat(t) -> SpectralFilter:
-    """Mexican-hat wavelet kernel ``g(tλ) = (tλ)² exp(−(tλ)²)`` ([Zhong] §4.4), one scale or
-    a bank of scales."""
+    """Mexican-hat wavelet kernel ``g(tλ) = (tλ)² exp(−(tλ)²)`` (M. Zhong, *Harmonic Shape
+    Analysis: From Fourier to Wavelets*, §4.4), one scale or a bank of scales; peaks at
+    ``λ = 1/t``, 0 at λ = 0.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (q,)
+        Scale(s), finite and > 0, in squared mesh units.
+
+    Returns
+    -------
+    SpectralFilter
+        A bank of q filters when the scales are a (q,) array, else one filter.
+
+    Raises
+    ------
+    ValueError
+        A scale that is not finite and positive.
+    """
     ts, q = _scales(t)
     _positive("t", ts)
 
@@ -24,7 +41,29 @@ def abspline(alpha: float = 2.0, beta: float = 2.0, x1: float = 1.0,
              x2: float = 2.0) -> SpectralFilter:
     """Hammond's wavelet kernel (2011, §8.1): ``x^α x₁^{−α}`` below ``x₁``, ``x^{−β} x₂^β``
     above ``x₂`` and the cubic ``s(x)`` in between matching both pieces' values and slopes
-    (``s = −5 + 11x − 6x² + x³`` for the defaults); a single filter at scale 1."""
+    (``s = −5 + 11x − 6x² + x³`` for the defaults); a single filter at scale 1 (D. K.
+    Hammond, P. Vandergheynst, R. Gribonval, *Wavelets on graphs via spectral graph theory*,
+    Applied and Computational Harmonic Analysis 2011).
+
+    Parameters
+    ----------
+    alpha : float, default 2.0
+        Exponent of the rise below ``x1``, > 0.
+    beta : float, default 2.0
+        Exponent of the decay above ``x2``, > 0.
+    x1, x2 : float, default 1.0, 2.0
+        The ends of the cubic piece, ``0 < x1 < x2``.
+
+    Returns
+    -------
+    SpectralFilter
+        One filter.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range.
+    """
     if not (alpha > 0 and beta > 0 and 0 < x1 < x2):
         raise ValueError(f"abspline needs alpha > 0, beta > 0 and 0 < x1 < x2, got "
                          f"alpha={alpha}, beta={beta}, x1={x1}, x2={x2}")

@@ -18,9 +18,26 @@ _FORMAT = "specgeo-basis-1"
 
 
 class Basis:
-    """Eigenvalues (k,), eigenvectors (n, k) and the mass matrix (n×n sparse).
+    """Eigenvalues (k,), eigenvectors (n, k) and the mass matrix (n×n sparse) of the
+    generalized problem ``L φ_i = λ_i B φ_i``, the eigenvectors B-orthonormal
+    (``Φᵀ B Φ = I``).
 
-    ``info`` holds how it was computed (method, seconds, residuals, zero-mode count…).
+    Parameters
+    ----------
+    eigenvalues : array_like, shape (k,)
+        λ_i, ascending.
+    eigenvectors : array_like, shape (n, k)
+        φ_i as columns.
+    mass : sparse matrix or array_like, shape (n, n)
+        The mass matrix B (stored as CSR).
+    info : dict, optional
+        How the basis was computed (method, seconds, residuals, zero-mode count…), kept as
+        ``self.info``.
+
+    Raises
+    ------
+    ValueError
+        The shapes do not agree (eigenvectors not (n, k) for an n×n mass and k eigenvalues).
     """
 
     def __init__(self, eigenvalues, eigenvectors, mass, info: dict | None = None):

@@ -49,12 +49,43 @@ METHODS = ("auto", "lanczos", "arpack", "dense")
 
 
 def default_shift(mass) -> float:
-    """``σ = −0.01 · 4π / A``: a hundredth of the Weyl spacing below zero."""
+    """``σ = −0.01 · 4π / A``: a hundredth of the Weyl spacing below zero.
+
+    The shift-invert target of the eigensolver: Weyl's law ``λ_i ≈ 4π i / A`` spaces the
+    eigenvalues of a surface of area A by about 4π/A, so σ sits just below the zero mode
+    and ``L − σB`` stays positive definite.
+
+    Parameters
+    ----------
+    mass : sparse matrix, shape (n, n)
+        The mass matrix B; ``A = Σ B_ij`` is the total area.
+
+    Returns
+    -------
+    float
+        σ, in inverse squared mesh units (negative).
+    """
     return -0.01 * 4 * np.pi / float(mass.sum())
 
 
 def fix_signs(vectors: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Flip columns so the entry of largest magnitude is positive (ties: lowest index)."""
+    """Flip columns so the entry of largest magnitude is positive (ties: lowest index).
+
+    Entries within a relative 1e-6 of a column's largest magnitude count as tied, so the
+    choice is stable under round-off.
+
+    Parameters
+    ----------
+    vectors : numpy.ndarray, shape (n, k)
+        The eigenvectors, as columns.
+    out : numpy.ndarray, shape (n, k), optional
+        Where to write the result (``vectors`` itself flips in place); default a copy.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, k)
+        The sign-fixed columns (``out``).
+    """
     out = vectors.copy() if out is None else out
     for c in range(vectors.shape[1]):  # column by column: no (n, k) temporaries
         a = np.abs(vectors[:, c])
