@@ -81,7 +81,7 @@ def query(index_path, mesh, top, method, as_json):
     """The TOP shapes of INDEX nearest to MESH (a mesh file or an indexed shape's name)."""
     from ..retrieval import query as run_query
 
-    hits = run_query(index_path, mesh, top, method)
+    hits = run_query(index_path, mesh, top=top, method=method)
     _emit({"query": mesh, "results": hits}, as_json,
           "\n".join(f"{h['rank']:3d}  {h['distance']:.6g}  {h['name']}" for h in hits))
 
@@ -105,7 +105,7 @@ def retrieve(folder, labels, method, index_path, k, workers, scheduler, plot, as
     from ..retrieval import retrieve as run_retrieve
 
     security = _security(workers, scheduler, tls)
-    res = run_retrieve(folder, labels, method, plot, index=index_path, workers=workers,
+    res = run_retrieve(folder, labels, method=method, plot=plot, index=index_path, workers=workers,
                        scheduler=scheduler, progress=_progress(as_json), k=k,
                        security=security)
     if not res["n_queries"]:

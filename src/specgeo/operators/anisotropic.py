@@ -37,10 +37,28 @@ from .cotangent import _valid_faces, check_surface, surface_constraints, mass_ma
 
 
 def principal_curvatures(mesh: Mesh, normals=None):
-    """Per-face principal curvatures and directions (Rusinkiewicz 2004, see module docstring).
+    """Per-face principal curvatures and directions (S. Rusinkiewicz, *Estimating curvatures
+    and their derivatives on triangle meshes*, 3DPVT 2004; see module docstring).
 
-    ``normals`` : (n, 3) vertex normals (default ``mesh.vertex_normals``).
-    Returns ``(k_min, k_max, d_min, d_max)``: (m,), (m,), (m, 3), (m, 3).
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh (no intrinsic ``face_lengths``).
+    normals : array_like, shape (n, 3), optional
+        Vertex normals; default ``mesh.vertex_normals``.
+
+    Returns
+    -------
+    k_min, k_max : numpy.ndarray, shape (m,)
+        Principal curvatures ``κ_min ≤ κ_max`` per face, in inverse mesh units (> 0 on a
+        sphere with outward normals).
+    d_min, d_max : numpy.ndarray, shape (m, 3)
+        The unit principal directions, in the face plane.
+
+    Raises
+    ------
+    OperatorError
+        A mesh with only an intrinsic metric, or normals of the wrong shape.
     """
     if mesh.face_lengths is not None:
         raise OperatorError("curvature needs an embedded mesh (this one has face_lengths)")
@@ -72,7 +90,22 @@ def principal_curvatures(mesh: Mesh, normals=None):
 
 
 def anisotropic_stiffness(mesh: Mesh, alpha: float, normals=None) -> sp.csr_matrix:
-    """Stiffness ``Σ_f A_f ∇φ_iᵀ D_f ∇φ_j`` of the anisotropic operator (module docstring)."""
+    """Stiffness ``Σ_f A_f ∇φ_iᵀ D_f ∇φ_j`` of the anisotropic operator (module docstring).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh.
+    alpha : float
+        The anisotropy α ≥ 0, a length: ``D_f = Σ ψ_α(κ) d dᵀ``, ``ψ_α(s) = 1/(1 + α|s|)``.
+    normals : array_like, shape (n, 3), optional
+        Vertex normals for the curvature estimate (:func:`principal_curvatures`).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        The symmetric PSD stiffness, with ``L·1 = 0`` exactly.
+    """
     ok = _valid_faces(mesh)
     kmin, kmax, dmin, dmax = principal_curvatures(mesh, normals)
     psi = lambda s: 1.0 / (1.0 + alpha * np.abs(s))  # noqa: E731
@@ -98,10 +131,33 @@ def anisotropic_laplacian(mesh: Mesh, alpha: float = 1.0, mass: str = "fem",
                           boundary: str = "neumann", normals=None) -> Operator:
     """Anisotropic Laplace–Beltrami :class:`Operator` (``kind="anisotropic"``; module docstring).
 
-    ``alpha ≥ 0`` (a length; 0 gives the cotangent operator), ``mass`` any of
-    :data:`~specgeo.operators.MASS_KINDS`, ``normals`` optional (n, 3) vertex normals used for
-    the curvature estimate.  ``D_f`` is positive definite on the face plane for every α ≥ 0, so
-    the stiffness, a sum of element Gram matrices, is always PSD.
+    ``D_f`` is positive definite on the face plane for every α ≥ 0, so the stiffness, a sum
+    of element Gram matrices, is always PSD (M. Andreux, E. Rodolà, M. Aubry, D. Cremers,
+    *Anisotropic Laplace–Beltrami operators for shape analysis*, ECCV Workshops 2014).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh.
+    alpha : float, default 1.0
+        The anisotropy α ≥ 0, a length (0 gives the cotangent operator).
+    mass : {"fem", "lumped", "voronoi", "average"}, default "fem"
+        The mass kind (:data:`~specgeo.operators.MASS_KINDS`).
+    boundary : {"neumann", "dirichlet"}, default "neumann"
+        The boundary condition.
+    normals : array_like, shape (n, 3), optional
+        Vertex normals for the curvature estimate.
+
+    Returns
+    -------
+    Operator
+        ``kind="anisotropic"``, with ``alpha`` in its params.
+
+    Raises
+    ------
+    OperatorError
+        ``alpha < 0``, a bad ``mass`` or ``boundary``, a mesh without faces or with only an
+        intrinsic metric, bad normals, or Dirichlet on a closed mesh.
     """
     if not alpha >= 0:
         raise OperatorError(f"alpha must be ≥ 0, got {alpha}")

@@ -65,7 +65,22 @@ def _face_cotangents(mesh: Mesh, ok: np.ndarray) -> np.ndarray:
 
 
 def cotan_stiffness(mesh: Mesh) -> sp.csr_matrix:
-    """Cotangent stiffness matrix ``L`` (n×n, symmetric PSD for Delaunay meshes, ``L·1 = 0``)."""
+    """Cotangent stiffness matrix ``L`` (n×n, symmetric PSD for Delaunay meshes, ``L·1 = 0``).
+
+    ``L_ij = −(cot α_ij + cot β_ij)/2`` (U. Pinkall, K. Polthier, *Computing discrete
+    minimal surfaces and their conjugates*, Experimental Mathematics 1993), from squared
+    edge lengths only; degenerate faces contribute nothing (with a SpecgeoWarning).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh (embedded, or with an intrinsic metric ``face_lengths``).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        L, dimensionless (the cotangents are scale-free).
+    """
     ok = _valid_faces(mesh)
     cot = _face_cotangents(mesh, ok)
     f = mesh.faces
@@ -81,7 +96,27 @@ def cotan_stiffness(mesh: Mesh) -> sp.csr_matrix:
 
 
 def mass_matrix(mesh: Mesh, kind: str = "fem") -> sp.csr_matrix:
-    """Mass matrix of the given ``kind`` (see module docstring)."""
+    """Mass matrix of the given ``kind`` (see module docstring).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+    kind : {"fem", "lumped", "voronoi", "average"}, default "fem"
+        Consistent linear-FEM mass (A/6 diagonal, A/12 off it), barycentric lumped (A/3 per
+        corner), mixed Voronoi areas (Meyer et al. 2003), or the mean of fem and lumped.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        B, in squared mesh units (its entries sum to the area); diagonal except for
+        ``"fem"`` and ``"average"``.
+
+    Raises
+    ------
+    OperatorError
+        An unknown ``kind``.
+    """
     if kind not in MASS_KINDS:
         raise OperatorError(f"mass must be one of {MASS_KINDS}, got {kind!r}")
     ok = _valid_faces(mesh)
@@ -126,6 +161,24 @@ def cotan_laplacian(mesh: Mesh, mass: str = "fem", boundary: str = "neumann",
     well, so the mass stays non-singular on the free vertices.  ``intrinsic=True`` assembles
     both matrices on :func:`~specgeo.mesh.intrinsic_delaunay` of the mesh (same vertices;
     recorded in ``params``).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh with at least one face.
+    mass : {"fem", "lumped", "voronoi", "average"}, default "fem"
+        The mass matrix kind (:func:`mass_matrix`).
+    boundary : {"neumann", "dirichlet"}, default "neumann"
+        The boundary condition.
+    intrinsic : bool, default False
+        Assemble on the intrinsic Delaunay triangulation (M. Fisher, B. Springborn,
+        P. Schröder, A. I. Bobenko, *An algorithm for the construction of intrinsic Delaunay
+        triangulations with applications to digital geometry processing*, Computing 2007).
+
+    Returns
+    -------
+    Operator
+        Stiffness L (:func:`cotan_stiffness`), mass B and the constrained vertices.
 
     Raises
     ------

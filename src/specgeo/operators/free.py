@@ -27,6 +27,18 @@ class FreeOperator:
     ``B_ff u = (B f)_f`` — so a result agrees with the truncated evaluator
     ``Φ g(Λ) Φᵀ B f`` with a complete basis; for a function that is already zero there (or a
     diagonal mass) ``u`` is just ``f`` on the free vertices.
+
+    Parameters
+    ----------
+    op : Operator
+        The operator (L, B) and its constrained vertices.
+
+    Raises
+    ------
+    TypeError
+        ``op`` is not an Operator.
+    ValueError
+        No free vertex, non-finite entries, or a diagonal mass with a non-positive entry.
     """
 
     def __init__(self, op: Operator):
@@ -103,7 +115,18 @@ class FreeOperator:
 
 def free_operator(op) -> FreeOperator:
     """``op`` itself when it already is a :class:`FreeOperator`, else ``FreeOperator(op)``
-    (the evaluators accept either, so a caller can prepare the mass solve once)."""
+    (the evaluators accept either, so a caller can prepare the mass solve once).
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator.
+
+    Returns
+    -------
+    FreeOperator
+        The prepared free-vertex operator.
+    """
     return op if isinstance(op, FreeOperator) else FreeOperator(op)
 
 

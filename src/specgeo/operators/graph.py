@@ -19,7 +19,26 @@ from .base import Operator
 
 
 def graph_laplacian(mesh: Mesh, normalization: str | None = None) -> Operator:
-    """Combinatorial Laplacian of the mesh edge graph (see module docstring)."""
+    """Combinatorial Laplacian of the mesh edge graph (see module docstring).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A mesh (only its edges are used).
+    normalization : {None, "symmetric", "random_walk"}, optional
+        ``L = D − A`` with ``B = I``; ``L = I − D^{-1/2} A D^{-1/2}`` with ``B = I``; or
+        ``L = D − A`` with ``B = D``.
+
+    Returns
+    -------
+    Operator
+        The graph operator; isolated vertices are constrained.
+
+    Raises
+    ------
+    OperatorError
+        An unknown ``normalization``.
+    """
     adj = mesh.adjacency.astype(np.float64)
     deg = np.asarray(adj.sum(axis=1)).ravel()
     isolated = deg == 0

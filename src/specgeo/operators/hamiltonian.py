@@ -20,7 +20,24 @@ from .cotangent import cotan_laplacian, mass_matrix
 
 
 def potential_mass(mesh: Mesh, v) -> sp.csr_matrix:
-    """Consistent linear-FEM potential mass ``∫ v φ_i φ_j``."""
+    """Consistent linear-FEM potential mass ``∫ v φ_i φ_j``.
+
+    Per triangle of area A: ``A(v_i/10 + (v_j + v_k)/30)`` on the diagonal and
+    ``A((v_i + v_j)/30 + v_k/60)`` off it, exact for ``v`` linear on the triangle; the
+    consistent mass for ``v = 1``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+    v : array_like, shape (n,)
+        The potential at the vertices.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        The symmetric matrix ``B_v``.
+    """
     v = np.asarray(v, dtype=np.float64)
     f, area, n = mesh.faces, mesh.face_areas, mesh.n_vertices
     vf = v[f]  # (m, 3)
@@ -41,7 +58,34 @@ def potential_mass(mesh: Mesh, v) -> sp.csr_matrix:
 
 def hamiltonian(mesh: Mesh, potential, strength: float = 1.0, mass: str = "fem",
                 boundary: str = "neumann") -> Operator:
-    """Hamiltonian operator ``L + a·B_v`` (see module docstring); ``potential`` is (n,) ≥ 0."""
+    """Hamiltonian operator ``L + a·B_v`` (see module docstring; Y. Choukroun, A. Shtern,
+    A. Bronstein, R. Kimmel, *Hamiltonian operator for spectral shape analysis*, IEEE TVCG
+    2018).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+    potential : array_like, shape (n,)
+        The potential v ≥ 0 at the vertices (finite).
+    strength : float, default 1.0
+        The factor a.
+    mass : {"fem", "lumped", "voronoi", "average"}, default "fem"
+        The mass kind; ``B_v`` is weighted the same way.
+    boundary : {"neumann", "dirichlet"}, default "neumann"
+        The boundary condition.
+
+    Returns
+    -------
+    Operator
+        Stiffness ``L + a·B_v``, the mass B, ``kind="hamiltonian"``.
+
+    Raises
+    ------
+    OperatorError
+        A potential of the wrong shape, non-finite or negative, or a bad cotangent operator
+        (:func:`~specgeo.operators.cotan_laplacian`).
+    """
     v = np.asarray(potential, dtype=np.float64)
     if v.shape != (mesh.n_vertices,) or not np.isfinite(v).all():
         raise OperatorError(f"potential must be a finite array of shape ({mesh.n_vertices},)")

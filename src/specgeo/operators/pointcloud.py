@@ -72,6 +72,35 @@ def pointcloud_laplacian(points, *, method: str = "robust", n_neighbors: int = 3
     module docstring for the formulas and the defaults of ``t`` and ``areas`` (Belkin only).
     The mass is diagonal (``mass_kind="lumped"``).
 
+    Parameters
+    ----------
+    points : array_like, shape (n, 3), or PointCloud or Mesh
+        The points (a mesh's faces are ignored).
+    method : {"robust", "belkin"}, default "robust"
+        The tufted intrinsic-Delaunay Laplacian (N. Sharp, K. Crane, *A Laplacian for
+        nonmanifold triangle meshes*, SGP 2020) or the heat-kernel point-cloud Laplacian
+        (M. Belkin, J. Sun, Y. Wang, *Constructing Laplace operator from point clouds in
+        ℝᵈ*, SODA 2009).
+    n_neighbors : int, default 30
+        Neighbours per point, in [3, n − 1] (local triangulation; Belkin: the default t).
+    t : float, optional
+        Belkin only: the kernel time, in squared units; default ``d̄²/8`` with ``d̄`` the
+        mean distance to the ``n_neighbors``-th neighbour.
+    mollify_factor : float, default 1e-5
+        Intrinsic mollification, relative to the mean edge length.
+    areas : array_like, shape (n,), optional
+        Belkin only: the point areas ``A_i``; default the robust Laplacian's lumped mass.
+
+    Returns
+    -------
+    Operator
+        ``L`` and the diagonal mass; Neumann.
+
+    Raises
+    ------
+    OperatorError
+        An unknown method, ``n_neighbors`` out of range, or a bad ``t`` or ``areas``.
+
     Example
     -------
     >>> from specgeo.datasets import icosphere
@@ -118,6 +147,23 @@ def robust_mesh_laplacian(mesh: Mesh, mollify_factor: float = 1e-5) -> Operator:
 
     Works on non-manifold and badly triangulated meshes; Neumann condition, lumped mass.
     Unreferenced vertices are constrained (they have no mass).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh with at least one face.
+    mollify_factor : float, default 1e-5
+        Intrinsic mollification, relative to the mean edge length.
+
+    Returns
+    -------
+    Operator
+        ``kind="robust"``, lumped mass.
+
+    Raises
+    ------
+    OperatorError
+        A mesh with only an intrinsic metric or without faces.
     """
     if mesh.face_lengths is not None:
         raise OperatorError("robust_mesh_laplacian needs an embedded mesh (it has face_lengths)")

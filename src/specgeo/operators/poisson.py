@@ -28,7 +28,25 @@ from .base import Operator
 def boundary_load(mesh: Mesh, flux) -> np.ndarray:
     """``(N h)_i = ∫_∂Ω h φ_i ds`` for a flux ``h`` given per vertex (linear along each
     boundary edge) or per boundary edge (constant on it, in the order of
-    ``mesh.boundary_edges``; use this where the flux jumps, e.g. at corners)."""
+    ``mesh.boundary_edges``; use this where the flux jumps, e.g. at corners).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh with a boundary.
+    flux : array_like, shape (n,) or (e,)
+        The outward normal derivative h, per vertex or per boundary edge.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The load ``N h`` (0 at interior vertices), in units of h times length.
+
+    Raises
+    ------
+    OperatorError
+        A flux with neither one value per vertex nor one per boundary edge.
+    """
     h = np.asarray(flux, dtype=np.float64)
     e = mesh.boundary_edges
     ln = np.linalg.norm(mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]], axis=1)
@@ -133,5 +151,36 @@ class PoissonSolver:
 
 def solve_poisson(op: Operator, g=None, *, dirichlet=None, dirichlet_values=None,
                   neumann_flux=None, mesh: Mesh | None = None) -> np.ndarray:
-    """One-shot :class:`PoissonSolver` solve; ``g = 0`` gives the harmonic extension."""
+    """One-shot :class:`PoissonSolver` solve of ``Δf = g`` (weak form
+    ``L f = −B g + N h``); ``g = 0`` gives the harmonic extension.
+
+    Parameters
+    ----------
+    op : Operator
+        The operator (L, B); its constrained vertices are Dirichlet vertices with value 0
+        unless listed in ``dirichlet``.
+    g : array_like, shape (n,), optional
+        The right-hand side; default 0.
+    dirichlet : array_like of int, optional
+        Vertices with prescribed values.
+    dirichlet_values : array_like, optional
+        Their values (one per ``dirichlet`` vertex); default 0.
+    neumann_flux : array_like, optional
+        Outward normal derivative on the other boundary vertices (:func:`boundary_load`).
+    mesh : Mesh, optional
+        Needed for ``neumann_flux`` (boundary edge lengths).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        f.  Without Dirichlet vertices f is determined up to a constant per component (see
+        the module docstring for the one returned).
+
+    Raises
+    ------
+    OperatorError
+        A Dirichlet index out of range, a flux without ``mesh`` or of the wrong size, or a
+        problem without Dirichlet vertices whose data do not integrate to zero on each
+        component.
+    """
     return PoissonSolver(op, dirichlet, mesh).solve(g, dirichlet_values, neumann_flux)

@@ -42,7 +42,18 @@ SI_MASS_KINDS = ("lumped", "fem")
 
 
 def angle_defects(mesh: Mesh) -> np.ndarray:
-    """(n,) ``2π − Σ θ`` at interior vertices, ``π − Σ θ`` at boundary ones (0 if unreferenced)."""
+    """(n,) ``2π − Σ θ`` at interior vertices, ``π − Σ θ`` at boundary ones (0 if unreferenced).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh (embedded or intrinsic; angles from squared edge lengths).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The angle defects, in radians (they sum to 2π χ on a closed mesh, Gauss–Bonnet).
+    """
     ok = _valid_faces(mesh)
     sq = mesh.squared_edge_lengths
     a4 = 4.0 * mesh.face_areas
@@ -56,7 +67,19 @@ def angle_defects(mesh: Mesh) -> np.ndarray:
 
 
 def gaussian_curvature(mesh: Mesh) -> np.ndarray:
-    """(n,) per-vertex Gaussian curvature ``δ_i / A_i`` (boundary: from the interior, see above)."""
+    """(n,) per-vertex Gaussian curvature ``δ_i / A_i`` (boundary: from the interior, see above).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        K, in inverse squared mesh units (1/r² on a sphere of radius r); boundary vertices
+        take the area-weighted mean of their interior neighbours, ring by ring.
+    """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SpecgeoWarning)
         area = np.bincount(mesh.faces.ravel(), np.repeat(mesh.face_areas / 3.0, 3),
@@ -82,9 +105,31 @@ def scale_invariant_laplacian(mesh: Mesh, eps: float = 0.1, mass: str = "lumped"
                               boundary: str = "neumann") -> Operator:
     """Scale-invariant Laplacian :class:`Operator` (``kind="scale_invariant"``).
 
-    ``eps`` is the floor of ``|K|`` relative to its area-weighted mean (module docstring);
-    ``mass`` is ``"lumped"`` or ``"fem"``.  Raises :class:`OperatorError` on a flat mesh
-    (no curvature: the scale-invariant metric is degenerate).
+    Cotangent stiffness with the curvature-weighted mass ``B̃ = ∫ |K|_ε φ_i φ_j`` (Y. Aflalo,
+    R. Kimmel, D. Raviv, *Scale invariant geometry for nonrigid shapes*, SIAM J. Imaging
+    Sciences 2013; module docstring).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh, not flat.
+    eps : float, default 0.1
+        The floor ``|K|_ε = max(|K|, ε·K̄)``, relative to the area-weighted mean K̄; > 0.
+    mass : {"lumped", "fem"}, default "lumped"
+        ``diag(A_i |K|_ε,i)`` or the consistent ``∫ |K|_ε φ_i φ_j``.
+    boundary : {"neumann", "dirichlet"}, default "neumann"
+        The boundary condition.
+
+    Returns
+    -------
+    Operator
+        ``kind="scale_invariant"``; its spectrum is invariant under ``x ↦ s·x``.
+
+    Raises
+    ------
+    OperatorError
+        A bad ``mass``, ``eps`` or ``boundary``, a mesh without faces, or a flat mesh (no
+        curvature: the scale-invariant metric is degenerate).
     """
     if mass not in SI_MASS_KINDS:
         raise OperatorError(f"mass must be one of {SI_MASS_KINDS}, got {mass!r}")

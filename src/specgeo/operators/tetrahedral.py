@@ -60,7 +60,18 @@ def _assemble(tets: np.ndarray, local: np.ndarray, n: int) -> sp.csr_matrix:
 
 
 def tet_stiffness(tm: TetMesh) -> sp.csr_matrix:
-    """Linear-FEM stiffness ``∫∇φ_i·∇φ_j`` of a tet mesh (symmetric PSD, ``L·1 = 0``)."""
+    """Linear-FEM stiffness ``∫∇φ_i·∇φ_j`` of a tet mesh (symmetric PSD, ``L·1 = 0``).
+
+    Parameters
+    ----------
+    tm : TetMesh
+        The tetrahedral mesh; zero-volume tets are ignored (with a SpecgeoWarning).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        L, in mesh units (``c_a·c_b / 36|V|`` per tet).
+    """
     c, vol, ok = _tet_gradients(tm)
     local = np.einsum("mai,mbi->mab", c, c) / (36.0 * np.where(ok, vol, 1.0))[:, None, None]
     local[~ok] = 0.0
@@ -69,7 +80,25 @@ def tet_stiffness(tm: TetMesh) -> sp.csr_matrix:
 
 
 def tet_mass(tm: TetMesh, kind: str = "fem") -> sp.csr_matrix:
-    """Mass matrix of a tet mesh: ``"fem"`` (|V|/10, |V|/20) or ``"lumped"`` (|V|/4)."""
+    """Mass matrix of a tet mesh: ``"fem"`` (|V|/10, |V|/20) or ``"lumped"`` (|V|/4).
+
+    Parameters
+    ----------
+    tm : TetMesh
+        The tetrahedral mesh.
+    kind : {"fem", "lumped"}, default "fem"
+        Consistent (|V|/10 diagonal, |V|/20 off it, per tet) or lumped (|V|/4 per vertex).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        B, in cubed mesh units (its entries sum to the volume).
+
+    Raises
+    ------
+    OperatorError
+        An unknown ``kind``.
+    """
     if kind not in TET_MASS_KINDS:
         raise OperatorError(f"mass must be one of {TET_MASS_KINDS}, got {kind!r}")
     vol = np.abs(tm.signed_volumes)
@@ -86,6 +115,25 @@ def tet_laplacian(tetmesh: TetMesh, mass: str = "fem", boundary: str = "neumann"
 
     ``boundary="dirichlet"`` constrains the vertices of the boundary surface; vertices that no
     tet references are always constrained.
+
+    Parameters
+    ----------
+    tetmesh : TetMesh
+        The tetrahedral mesh, at least one tet.
+    mass : {"fem", "lumped"}, default "fem"
+        The mass kind (:func:`tet_mass`).
+    boundary : {"neumann", "dirichlet"}, default "neumann"
+        The boundary condition.
+
+    Returns
+    -------
+    Operator
+        :func:`tet_stiffness`, :func:`tet_mass`, ``kind="tet"``.
+
+    Raises
+    ------
+    OperatorError
+        Not a TetMesh, a bad ``mass`` or ``boundary``, or no tets.
 
     Example
     -------
