@@ -45,7 +45,31 @@ def apply_filter(source, g, f, method: str = "auto", **opts):
       filters (rational, any t) and ``"chebyshev"`` otherwise; ``"krylov"`` on request;
       ``"pade"`` accepts heat/diffusion filters only.
 
-    ``opts`` go to the evaluator.  (n,) or (n, c) ``f``; a bank adds a trailing axis.
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated evaluation) or the operator (spectrum-free evaluation).
+    g : SpectralFilter or callable
+        The filter ``g(λ)``, or a bank of q filters.
+    f : array_like, shape (n,) or (n, c)
+        The function(s) to filter.
+    method : {"auto", "truncated", "chebyshev", "krylov", "pade"}, default "auto"
+        The evaluator (see above).
+    **opts
+        Passed to the evaluator (e.g. ``tol``, ``order``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``g(L̃) f``, the shape of ``f`` (a bank adds a trailing axis of size q; complex for a
+        complex filter).
+
+    Raises
+    ------
+    TypeError
+        ``source`` is neither a Basis nor an Operator.
+    ValueError
+        An unknown method, or a method that does not fit ``source`` or ``g``.
     """
     if method not in FILTER_METHODS:
         raise ValueError(f"method must be one of {FILTER_METHODS}, got {method!r}")

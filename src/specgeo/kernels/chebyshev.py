@@ -47,7 +47,23 @@ _DENSE_BELOW = 16  # free vertices under which lambda_max uses a dense solver
 
 def check_filter(g) -> SpectralFilter:
     """``g`` as a :class:`SpectralFilter`; rank filters (``lowpass(k=…)``) are refused since
-    they need a spectrum."""
+    they need a spectrum.
+
+    Parameters
+    ----------
+    g : SpectralFilter or callable
+        The filter.
+
+    Returns
+    -------
+    SpectralFilter
+        ``g`` wrapped.
+
+    Raises
+    ------
+    ValueError
+        A rank filter.
+    """
     g = SpectralFilter.wrap(g)
     if g.rank is not None:
         raise ValueError(f"filter {g.name!r} keeps the first {g.rank} eigenpairs whatever their "
@@ -62,6 +78,25 @@ def lambda_max(op, margin: float = LMAX_MARGIN, tol: float = 1e-4) -> float:
     value, which never exceeds the true λ_max and is within ~1e-5 of it at the default
     ``tol`` (measured on icospheres and rectangles, lumped and FEM mass); it is multiplied
     by ``1 + margin`` (1 % by default), so the estimate overshoots by about 1 %.
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    margin : float, default 0.01
+        Relative safety margin, ≥ 0.
+    tol : float, default 1e-4
+        Relative residual of the Lanczos iteration.
+
+    Returns
+    -------
+    float
+        ``λ_max (1 + margin)``, in inverse squared mesh units.
+
+    Raises
+    ------
+    ValueError
+        ``margin < 0``, or no positive eigenvalue.
     """
     if not margin >= 0:
         raise ValueError(f"margin must be ≥ 0, got {margin}")
@@ -97,7 +132,27 @@ def chebyshev_coefficients(g, lmax: float, order: int) -> np.ndarray:
     expansion is ``c₀/2 + Σ_j c_j T_j(2λ/lmax − 1)``, whose uniform error is at most
     ``Σ_{j>order} |c_j|``.  Computed by a type-II DCT of g at ``max(4(order + 1), 64)``
     Chebyshev nodes of the first kind, so ``c_j`` is off only by the (aliased) coefficients
-    beyond ``3·order``.  Shape (order + 1,), or (order + 1, q) for a bank of q filters."""
+    beyond ``3·order``.
+
+    Parameters
+    ----------
+    g : SpectralFilter or callable
+        The filter, or a bank of q filters (not a rank filter).
+    lmax : float
+        The interval's upper end, finite and > 0.
+    order : int
+        The highest degree, ≥ 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (order + 1,), or (order + 1, q) for a bank of q filters (c₀ not halved).
+
+    Raises
+    ------
+    ValueError
+        ``lmax`` or ``order`` out of range, or a rank filter.
+    """
     lmax = _check_lmax(lmax)
     if int(order) != order or order < 0:
         raise ValueError(f"order must be a non-negative integer, got {order}")
@@ -117,6 +172,29 @@ def chebyshev_order(g, lmax: float, tol: float = 1e-8, max_order: int = MAX_ORDE
     (:class:`SpecgeoWarning`) above ``WARN_ORDER``; raises :class:`ConvergenceError` if m
     would exceed ``max_order``: the filter is not smooth enough on ``[0, lmax]`` (singular
     or discontinuous filters), or ``tol`` is too small.
+
+    Parameters
+    ----------
+    g : SpectralFilter or callable
+        The filter, or a bank.
+    lmax : float
+        The interval's upper end, finite and > 0.
+    tol : float, default 1e-8
+        Relative tail bound, in [1e-15, 1).
+    max_order : int, default 5000
+        The largest order allowed.
+
+    Returns
+    -------
+    int
+        The order m.
+
+    Raises
+    ------
+    ValueError
+        ``tol`` or ``lmax`` out of range, or a rank filter.
+    ConvergenceError
+        m would exceed ``max_order``.
     """
     if not 1e-15 <= tol < 1:
         raise ValueError(f"tol must be in [1e-15, 1), got {tol}")
@@ -160,6 +238,26 @@ class ChebyshevFilter:
     it (:func:`lambda_max`).  Eigenvalues above ``lmax`` are outside the approximation
     interval, where the expansion diverges: give an upper bound.
 
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    g : SpectralFilter or callable
+        The filter, or a bank of q filters (not a rank filter).
+    order : int, optional
+        The expansion order; default chosen from ``tol`` (:func:`chebyshev_order`).
+    tol : float, default 1e-8
+        Uniform error bound relative to max|g| on ``[0, lmax]``, when ``order`` is None.
+    lmax : float, optional
+        An upper bound of the spectrum; default :func:`lambda_max`.
+
+    Raises
+    ------
+    ValueError
+        A rank filter, or a bad ``tol`` or ``lmax``.
+    ConvergenceError
+        No order up to ``MAX_ORDER`` reaches ``tol``.
+
     Example
     -------
     >>> from specgeo.filters import heat
@@ -200,8 +298,38 @@ class ChebyshevFilter:
 
 def chebyshev_apply(op, g, f, order: int | None = None, tol: float = 1e-8,
                     lmax: float | None = None) -> np.ndarray:
-    """``g(L̃) f`` by a Chebyshev expansion (see the module docstring): (n,) or (n, c) ``f``;
-    a bank of q filters adds a trailing axis of q.  Zero at constrained vertices."""
+    """``g(L̃) f`` by a Chebyshev expansion (see the module docstring; D. K. Hammond,
+    P. Vandergheynst, R. Gribonval, *Wavelets on graphs via spectral graph theory*, Applied
+    and Computational Harmonic Analysis 2011).
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    g : SpectralFilter or callable
+        The filter, or a bank of q filters (not a rank filter).
+    f : array_like, shape (n,) or (n, c)
+        The function(s).
+    order : int, optional
+        The expansion order; default chosen from ``tol`` (:func:`chebyshev_order`).
+    tol : float, default 1e-8
+        Uniform error bound relative to max|g| on ``[0, lmax]``, when ``order`` is None.
+    lmax : float, optional
+        An upper bound of the spectrum; default :func:`lambda_max`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``g(L̃) f``, the shape of ``f`` (a bank of q filters adds a trailing axis of q);
+        zero at constrained vertices.
+
+    Raises
+    ------
+    ValueError
+        A rank filter, or a bad ``tol`` or ``lmax``.
+    ConvergenceError
+        No order up to ``MAX_ORDER`` reaches ``tol``.
+    """
     return ChebyshevFilter(op, g, order=order, tol=tol, lmax=lmax)(f)
 
 

@@ -161,9 +161,35 @@ def heat_kernel(source, p, t, method: str = "auto", **opts) -> np.ndarray:
     integrates to one: ``Σ_x (B K_t(p, ·))_x = 1``; under a scaling of the surface by α,
     ``K_{α²t}(αM) = α⁻² K_t(M)`` (units of 1/area).  Zero at and from constrained vertices.
 
-    ``p`` an index → (n,) or (n, q) for q times; an array of P indices → (n, P) or (n, P, q).
-    A constrained ``p`` (unreferenced, or Dirichlet boundary) raises
-    :class:`~specgeo.errors.SourceError`: the kernel from it is identically zero.
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated sum) or the operator (spectrum-free).
+    p : int or array_like of int, shape (P,)
+        Source vertices.
+    t : float or array_like, shape (q,)
+        Time(s), finite and > 0, in squared mesh units.
+    method : str, default "auto"
+        An evaluator of the module table (``"truncated"``, ``"pade"``, ``"chebyshev"``,
+        ``"krylov"``, ``"euler"``, ``"taylor"``).
+    **opts
+        Passed to the evaluator.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``p`` an index → (n,) or (n, q) for q times; an array of P indices → (n, P) or
+        (n, P, q); in units of 1/area.
+
+    Raises
+    ------
+    SourceError
+        A constrained ``p`` (unreferenced, or Dirichlet boundary): the kernel from it is
+        identically zero.
+    ValueError
+        ``p`` not vertex indices, an unknown method, or bad times.
+    IndexError
+        A vertex index out of range.
     """
     method = _method(source, method)
     check_free(source, _points(source.n, p), "heat kernel sources")
@@ -185,7 +211,19 @@ def heat_kernel(source, p, t, method: str = "auto", **opts) -> np.ndarray:
 
 
 class ScaleCurve(NamedTuple):
-    """The diffusion curve of :func:`optimal_diffusion_scale`, one entry per time."""
+    """The diffusion curve of :func:`optimal_diffusion_scale`, one entry per time.
+
+    Attributes
+    ----------
+    times : numpy.ndarray, shape (q,)
+        The sampled times, increasing.
+    residual : numpy.ndarray, shape (q,)
+        ``‖F(t) − f‖_B``.
+    energy : numpy.ndarray, shape (q,)
+        ``‖F(t)‖_B``.
+    curvature : numpy.ndarray, shape (q,)
+        Curvature of the normalized curve; −inf where not searched.
+    """
     times: np.ndarray
     residual: np.ndarray      # ‖F(t) − f‖_B
     energy: np.ndarray        # ‖F(t)‖_B
@@ -210,9 +248,39 @@ def optimal_diffusion_scale(source, f, times=None, method: str = "auto", num: in
     50), the corner is within a factor 4 of the time minimizing the error to the clean
     signal, and slightly before it.
 
-    ``f`` is one function (n,) or c functions (n, c) — e.g. vertex coordinates — sharing one
-    scale (the norms then sum over the columns).  Returns ``(t, curve)``: the corner time
-    and the :class:`ScaleCurve`.
+    (G. Patanè, *Laplacian Spectral Kernels and Distances for Geometry Processing and Shape
+    Analysis*, Computer Graphics Forum 2016; P. C. Hansen, D. P. O'Leary, *The use of the
+    L-curve in the regularization of discrete ill-posed problems*, SIAM J. Sci. Comput.
+    1993.)
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs or the operator.
+    f : array_like, shape (n,) or (n, c)
+        One function or c functions — e.g. vertex coordinates — sharing one scale (the
+        norms then sum over the columns).
+    times : array_like, shape (q,), optional
+        At least 5 increasing positive times; default ``num`` log-spaced times (above).
+    method : str, default "auto"
+        The heat evaluator (:func:`heat_diffuse`).
+    num : int, default 40
+        Number of default times, ≥ 5.
+    **opts
+        Passed to the evaluator.
+
+    Returns
+    -------
+    t : float
+        The corner time.
+    curve : ScaleCurve
+        The sampled curve.
+
+    Raises
+    ------
+    ValueError
+        ``f`` not (n,) or (n, c), ``num`` < 5, or ``times`` not at least 5 increasing
+        positive times.
     """
     f = np.asarray(f, dtype=np.float64)
     if f.ndim not in (1, 2):

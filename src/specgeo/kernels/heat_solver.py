@@ -143,8 +143,30 @@ class HeatSolver:
 def heat_solve(op, f, t: float, steps: int = 1, *, lumped: bool = False) -> np.ndarray:
     """One-shot :class:`HeatSolver`: ``HeatSolver(op, t, steps, lumped=lumped)(f)``.
 
-    Parameters and errors as in :class:`HeatSolver`; ``f`` is (n,) or (n, c), and so is
-    the result (zero at constrained vertices).
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    f : array_like, shape (n,) or (n, c)
+        The initial function(s).
+    t : float
+        The time t > 0, in squared mesh units.
+    steps : int, default 1
+        The number s of implicit steps of size t/s.
+    lumped : bool, default False
+        Step with ``diag(B_ff·1)`` instead of B (:class:`HeatSolver`).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``((B + (t/s) L)⁻¹ B)^s f``, the shape of ``f`` (zero at constrained vertices).
+
+    Raises
+    ------
+    HeatTimeError
+        ``t`` not finite and positive.
+    InputError
+        ``steps`` not a positive integer.
     """
     return HeatSolver(op, t, steps, lumped=lumped)(f)
 

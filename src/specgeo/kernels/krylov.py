@@ -122,6 +122,29 @@ def krylov_apply(op, g, f, tol: float = 1e-10, maxiter: int = MAX_DIM) -> np.nda
     fooled while g(T_m) underflows (the space has not reached the part of the spectrum
     where g lives) — :func:`krylov_heat` guards against that for heat.  The basis takes
     2·m·n floats for a Krylov dimension m ≤ ``maxiter``.  Zero at constrained vertices.
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    g : SpectralFilter or callable
+        A real filter smooth on the spectrum, or a bank.
+    f : array_like, shape (n,) or (n, c)
+        The function(s) to filter.
+    tol : float, default 1e-10
+        Relative error bound, in (0, 1).
+    maxiter : int, default 1000
+        Largest Krylov dimension.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``g(L̃) f``, the shape of ``f`` (plus a trailing axis of q for a bank).
+
+    Raises
+    ------
+    ValueError
+        ``tol`` or ``maxiter`` out of range, or a complex filter.
     """
     g = _check_args(g, tol, maxiter)
     return _run(op, g, f, tol, maxiter, g)
@@ -135,7 +158,32 @@ def krylov_heat(op, f, t, tol: float = 1e-10, maxiter: int = MAX_DIM) -> np.ndar
     ``10⁻⁸ max t`` to ``max t`` (3 times per decade, and the requested ones): at large t
     alone, ``exp(−tT_m) e₁`` underflows to 0 before the Krylov space has found the slow
     modes, and the estimate would report convergence after a few steps; at smaller τ
-    the unresolved modes show."""
+    the unresolved modes show.
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    f : array_like, shape (n,) or (n, c)
+        The initial function(s).
+    t : float or array_like, shape (q,)
+        Time(s), finite and > 0, in squared mesh units.
+    tol : float, default 1e-10
+        Relative error bound, in (0, 1).
+    maxiter : int, default 1000
+        Largest Krylov dimension.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``exp(−t L̃) f``, the shape of ``f`` (plus a trailing axis of q for an array of
+        times).
+
+    Raises
+    ------
+    ValueError
+        A time not finite and positive, or ``tol``/``maxiter`` out of range.
+    """
     g = _check_args(heat(t), tol, maxiter)
     ts = np.atleast_1d(g.params["t"])
     trajectory = np.union1d(ts, ts.max() * np.logspace(-8, 0, 25))

@@ -34,7 +34,33 @@ def backward_euler(op, f, t, steps: int = 1) -> np.ndarray:
     """``F(t)`` after ``steps`` backward-Euler steps of size ``t/steps``:
     ``(B + (t/steps) L) F_k = B F_{k−1}`` — one factorization per time
     (:class:`~specgeo.kernels.heat_solver.HeatSolver`; build one yourself to reuse it
-    for many functions)."""
+    for many functions; M. Desbrun, M. Meyer, P. Schröder, A. H. Barr, *Implicit fairing of
+    irregular meshes using diffusion and curvature flow*, SIGGRAPH 1999).
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    f : array_like, shape (n,) or (n, c)
+        The initial function(s).
+    t : float or array_like, shape (q,)
+        Time(s), finite and > 0, in squared mesh units.
+    steps : int, default 1
+        Number of implicit steps per time.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``F(t)``, the shape of ``f`` (plus a trailing axis of q for an array of times);
+        zero at constrained vertices.
+
+    Raises
+    ------
+    ValueError
+        Times that are not finite and positive (or not a number or 1-D array).
+    InputError
+        ``steps`` not a positive integer.
+    """
     steps = _steps(steps)
     A = free_operator(op)
     ts, bank = _times(t)
@@ -48,7 +74,28 @@ def backward_euler(op, f, t, steps: int = 1) -> np.ndarray:
 
 def taylor(op, f, t) -> np.ndarray:
     """First-order Taylor ``B F = (B − t L) f``: ``F = f − t L̃ f`` (one mass solve for all
-    times)."""
+    times); valid only for ``tλ ≪ 1`` over the spectrum of f.
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator (L, B).
+    f : array_like, shape (n,) or (n, c)
+        The initial function(s).
+    t : float or array_like, shape (q,)
+        Time(s), finite and > 0, in squared mesh units.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``F(t)``, the shape of ``f`` (plus a trailing axis of q for an array of times);
+        zero at constrained vertices.
+
+    Raises
+    ------
+    ValueError
+        Times that are not finite and positive (or not a number or 1-D array).
+    """
     A = free_operator(op)
     ts, bank = _times(t)
     f = np.asarray(f, dtype=np.float64)

@@ -31,7 +31,18 @@ DENSE_KERNEL_LIMIT = 20000
 
 def zero_modes(basis: Basis) -> int:
     """The number of leading zero eigenvalues (constant eigenfunctions, one per component
-    of a Neumann problem); the eigensolver clamps them to exactly 0."""
+    of a Neumann problem); the eigensolver clamps them to exactly 0.
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenbasis (its ``info["n_zero"]`` when recorded, else the count of exact 0s).
+
+    Returns
+    -------
+    int
+        The number of zero modes.
+    """
     return int(basis.info.get("n_zero", np.count_nonzero(basis.eigenvalues == 0.0)))
 
 
@@ -57,8 +68,30 @@ def _points(basis: Basis, points) -> np.ndarray:
 def apply(basis: Basis, g, f, start: int = 0) -> np.ndarray:
     """``g(L̃) f = Φ g(Λ) Φᵀ B f`` for (n,) or (n, c) functions ``f``.
 
-    Returns (n,) / (n, c) for a single filter, (n, q) / (n, c, q) for a bank of q; complex
-    when the filter (e.g. :func:`~specgeo.filters.schrodinger`) or ``f`` is."""
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs (Φ, Λ) and the mass B.
+    g : SpectralFilter or callable
+        The filter ``g(λ)``, or a bank of q.
+    start : int, default 0
+        Leave out the first ``start`` eigenpairs (e.g. :func:`zero_modes`), in [0, k).
+    f : array_like, shape (n,) or (n, c)
+        The function(s), real or complex.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n,) / (n, c) for a single filter, (n, q) / (n, c, q) for a bank of q; complex
+        when the filter (e.g. :func:`~specgeo.filters.schrodinger`) or ``f`` is.
+
+    Raises
+    ------
+    TypeError
+        ``basis`` is not a Basis.
+    ValueError
+        ``start`` out of range, or ``f`` of the wrong shape.
+    """
     g, phi, w = _parts(basis, g, start)
     f = np.asarray(f)
     f = f.astype(np.complex128 if np.iscomplexobj(f) else np.float64, copy=False)
@@ -73,7 +106,33 @@ def apply(basis: Basis, g, f, start: int = 0) -> np.ndarray:
 
 def kernel_rows(basis: Basis, g, points, start: int = 0) -> np.ndarray:
     """Rows ``K_g(p, ·)`` for vertex indices ``points``: (len(points), n), or
-    (len(points), n, q) for a bank; a scalar ``points`` gives (n,) / (n, q)."""
+    (len(points), n, q) for a bank; a scalar ``points`` gives (n,) / (n, q).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs (Φ, Λ) and the mass B.
+    g : SpectralFilter or callable
+        The filter ``g(λ)``, or a bank of q.
+    start : int, default 0
+        Leave out the first ``start`` eigenpairs (e.g. :func:`zero_modes`), in [0, k).
+    points : int or array_like of int, shape (P,)
+        Vertex indices.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``K_g(p, x) = Σ_i g(λ_i) φ_i(p) φ_i(x)``, shapes as above.
+
+    Raises
+    ------
+    TypeError
+        ``basis`` is not a Basis.
+    ValueError
+        ``start`` out of range, or ``points`` not integer indices.
+    IndexError
+        A vertex index out of range.
+    """
     g, phi, w = _parts(basis, g, start)
     p = _points(basis, points)
     left = phi[p]                                         # (P, k)
@@ -85,7 +144,30 @@ def kernel_rows(basis: Basis, g, points, start: int = 0) -> np.ndarray:
 
 
 def kernel(basis: Basis, g, start: int = 0) -> np.ndarray:
-    """The dense (n, n) matrix ``K_g(x, y)`` (single filters, n ≤ DENSE_KERNEL_LIMIT)."""
+    """The dense (n, n) matrix ``K_g(x, y) = Σ_i g(λ_i) φ_i(x) φ_i(y)`` (single filters,
+    n ≤ DENSE_KERNEL_LIMIT = 20 000).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs (Φ, Λ) and the mass B.
+    g : SpectralFilter or callable
+        The filter ``g(λ)`` (one filter).
+    start : int, default 0
+        Leave out the first ``start`` eigenpairs (e.g. :func:`zero_modes`), in [0, k).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, n)
+        The symmetric kernel matrix.
+
+    Raises
+    ------
+    TypeError
+        ``basis`` is not a Basis.
+    ValueError
+        ``start`` out of range, a bank, or n above the limit (use :func:`kernel_rows`).
+    """
     g, phi, w = _parts(basis, g, start)
     if g.is_bank:
         raise ValueError("kernel() takes a single filter; index the bank (g[j])")
@@ -96,14 +178,58 @@ def kernel(basis: Basis, g, start: int = 0) -> np.ndarray:
 
 
 def diagonal(basis: Basis, g, start: int = 0) -> np.ndarray:
-    """``K_g(x, x) = Σ_i g(λ_i) φ_i(x)²``: (n,), or (n, q) for a bank."""
+    """``K_g(x, x) = Σ_i g(λ_i) φ_i(x)²``: (n,), or (n, q) for a bank.
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs (Φ, Λ) and the mass B.
+    g : SpectralFilter or callable
+        The filter ``g(λ)``, or a bank of q.
+    start : int, default 0
+        Leave out the first ``start`` eigenpairs (e.g. :func:`zero_modes`), in [0, k).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,) or (n, q)
+        The kernel's diagonal (for heat: the heat kernel signature at time t).
+
+    Raises
+    ------
+    TypeError
+        ``basis`` is not a Basis.
+    ValueError
+        ``start`` out of range.
+    """
     g, phi, w = _parts(basis, g, start)
     return (phi * phi) @ w
 
 
 def embedding(basis: Basis, g, start: int = 0) -> np.ndarray:
     """``x ↦ (g(λ_i) φ_i(x))_i`` as an (n, k − start) array (single filters); Euclidean
-    distances in it are the spectral distances of ``g``."""
+    distances in it are the spectral distances of ``g``.
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenpairs (Φ, Λ) and the mass B.
+    g : SpectralFilter or callable
+        The filter ``g(λ)`` (one filter).
+    start : int, default 0
+        Leave out the first ``start`` eigenpairs (e.g. :func:`zero_modes`), in [0, k).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, k − start)
+        The embedding coordinates.
+
+    Raises
+    ------
+    TypeError
+        ``basis`` is not a Basis.
+    ValueError
+        ``start`` out of range, or a bank.
+    """
     g, phi, w = _parts(basis, g, start)
     if g.is_bank:
         raise ValueError("embedding() takes a single filter; index the bank (g[j])")
