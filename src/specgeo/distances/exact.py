@@ -21,7 +21,23 @@ from ..mesh.report import vertex_fan_counts
 
 class ExactGeodesics:
     """pygeodesic on the referenced vertices of a checked mesh, built once for many queries:
-    ``ExactGeodesics(mesh)(sources, targets=None)`` as :func:`exact_geodesic`."""
+    ``ExactGeodesics(mesh)(sources, targets=None)`` as :func:`exact_geodesic`.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded manifold triangle mesh with faces.
+
+    Raises
+    ------
+    MeshError
+        An intrinsic-metric mesh, no faces, a non-manifold edge or pinch vertex, or a
+        pygeodesic failure.
+    ValueError
+        Points that are not vertex indices, or a source on no face.
+    IndexError
+        A vertex index out of range.
+    """
 
     def __init__(self, mesh: Mesh):
         if not isinstance(mesh, Mesh):
@@ -86,6 +102,34 @@ def exact_geodesic(mesh: Mesh, sources, targets=None) -> np.ndarray:
     Example
     -------
     >>> d = exact_geodesic(mesh, [0, 17])   # distance to the nearer of vertices 0 and 17
+
+    The exact polyhedral distance (MMP window propagation, J. S. B. Mitchell, D. M. Mount,
+    C. H. Papadimitriou, *The discrete geodesic problem*, SIAM J. Computing 1987; the
+    ``pygeodesic`` package), in mesh units; ``inf`` at unreferenced vertices.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded manifold triangle mesh with faces.
+    sources : int or array_like of int
+        Source vertices.
+    targets : int or array_like of int, optional
+        Target vertices; default every vertex.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        (n,), (len(targets),), or a float for a scalar target.
+
+    Raises
+    ------
+    MeshError
+        An intrinsic-metric mesh, no faces, a non-manifold edge or pinch vertex, or a
+        pygeodesic failure.
+    ValueError
+        Points that are not vertex indices, or a source on no face.
+    IndexError
+        A vertex index out of range.
     """
     return ExactGeodesics(mesh)(sources, targets)
 
@@ -96,6 +140,28 @@ def geodesic_matrix(mesh: Mesh, points) -> np.ndarray:
     One MMP propagation per point; the two computed values of each pair (equal up to
     rounding) are averaged and the diagonal is 0.  Correspondence errors are usually
     reported divided by ``√mesh.area``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded manifold triangle mesh with faces.
+    points : array_like of int, shape (P,)
+        Vertex indices.
+
+    Returns
+    -------
+    numpy.ndarray, shape (P, P)
+        The distances, in mesh units.
+
+    Raises
+    ------
+    MeshError
+        An intrinsic-metric mesh, no faces, a non-manifold edge or pinch vertex, or a
+        pygeodesic failure.
+    ValueError
+        Points that are not vertex indices, or a source on no face.
+    IndexError
+        A vertex index out of range.
     """
     ex = ExactGeodesics(mesh)
     p = ex.indices(points, "points")

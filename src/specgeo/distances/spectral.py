@@ -240,18 +240,95 @@ def _kernel_form(rows, s, t, block) -> np.ndarray:
 
 
 def diffusion_distance(source, t, sources, targets=None, method: str = "auto") -> np.ndarray:
-    """Diffusion distance ``d_t² = Σ e^{−2tλ_i} (φ_i(p) − φ_i(q))²`` (Coifman & Lafon
-    2006); see :func:`spectral_distance`."""
+    """Diffusion distance ``d_t² = Σ e^{−2tλ_i} (φ_i(p) − φ_i(q))²`` (R. R. Coifman,
+    S. Lafon, *Diffusion maps*, Applied and Computational Harmonic Analysis 2006); see
+    :func:`spectral_distance`.
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated sum) or the operator (spectrum-free / Green's function).
+    t : float
+        The diffusion time, > 0, in squared mesh units.
+    sources : int or array_like of int
+        Source vertices.
+    targets : int or array_like of int, optional
+        Target vertices; default every vertex.
+    method : {"auto", "truncated", "spectrum_free", "green"}, default "auto"
+        The evaluator (:func:`spectral_distance`).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Shape ``shape(sources) + shape(targets)``, ``targets=None`` counting as (n,).
+
+    Raises
+    ------
+    ValueError
+        Points that are not vertex indices, or a method that does not fit ``source``.
+    IndexError
+        A vertex index out of range.
+    """
     return spectral_distance(source, diffusion(t), sources, targets, method)
 
 
 def biharmonic_distance(source, sources, targets=None, method: str = "auto") -> np.ndarray:
-    """Biharmonic distance ``d² = Σ_{λ>0} λ_i⁻² (φ_i(p) − φ_i(q))²`` (Lipman et al. 2010);
-    exact by Green's-function solves on an Operator (see :func:`spectral_distance`)."""
+    """Biharmonic distance ``d² = Σ_{λ>0} λ_i⁻² (φ_i(p) − φ_i(q))²`` (Y. Lipman,
+    R. M. Rustamov, T. A. Funkhouser, *Biharmonic distance*, ACM TOG 2010); exact by
+    Green's-function solves on an Operator (see :func:`spectral_distance`).
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated sum) or the operator (spectrum-free / Green's function).
+    sources : int or array_like of int
+        Source vertices.
+    targets : int or array_like of int, optional
+        Target vertices; default every vertex.
+    method : {"auto", "truncated", "spectrum_free", "green"}, default "auto"
+        The evaluator (:func:`spectral_distance`).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Shape ``shape(sources) + shape(targets)``, ``targets=None`` counting as (n,).
+
+    Raises
+    ------
+    ValueError
+        Points that are not vertex indices, or a method that does not fit ``source``.
+    IndexError
+        A vertex index out of range.
+    """
     return spectral_distance(source, biharmonic(), sources, targets, method)
 
 
 def commute_time_distance(source, sources, targets=None, method: str = "auto") -> np.ndarray:
     """Commute-time distance ``d² = Σ_{λ>0} λ_i⁻¹ (φ_i(p) − φ_i(q))²`` (the effective
-    resistance of the cotangent network); see :func:`spectral_distance`."""
+    resistance of the cotangent network); exact by Green's-function solves on an Operator
+    (see :func:`spectral_distance`).
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated sum) or the operator (spectrum-free / Green's function).
+    sources : int or array_like of int
+        Source vertices.
+    targets : int or array_like of int, optional
+        Target vertices; default every vertex.
+    method : {"auto", "truncated", "spectrum_free", "green"}, default "auto"
+        The evaluator (:func:`spectral_distance`).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Shape ``shape(sources) + shape(targets)``, ``targets=None`` counting as (n,).
+
+    Raises
+    ------
+    ValueError
+        Points that are not vertex indices, or a method that does not fit ``source``.
+    IndexError
+        A vertex index out of range.
+    """
     return spectral_distance(source, commute_time(), sources, targets, method)

@@ -169,7 +169,40 @@ def wasserstein_distance(source, mu0, mu1, t: float | None = None, iters: int = 
     ``debias=True`` returns the Sinkhorn divergence (module docstring; 0 for equal inputs),
     ``False`` Solomon et al.'s ``W²_γ`` with its entropic bias ``−γH(π)``.  An estimate
     below 0 (possible without debiasing) gives 0 with a
-    :class:`~specgeo.errors.SpecgeoWarning`.  Parameters as in :func:`sinkhorn`.
+    :class:`~specgeo.errors.SpecgeoWarning` (J. Solomon et al., *Convolutional Wasserstein
+    distances*, ACM TOG 2015).
+
+    Parameters
+    ----------
+    source : Mesh or Operator
+        A mesh (its lumped cotangent operator) or an operator (its stiffness and lumped
+        areas a).
+    mu0, mu1 : array_like, shape (n,)
+        Non-negative densities per vertex (normalized to ``aᵀμ = 1``).
+    t : float, optional
+        Heat time (``γ = 4t``), in squared mesh units; default ``8 A / n``.
+    iters : int, default 5000
+        Iteration limit.
+    tol : float, default 1e-9
+        Tolerance (on ``‖a (v H(w) − μ₀)‖₁``, as in :func:`sinkhorn`).
+    debias : bool, default True
+        Return the Sinkhorn divergence ``W²_γ(μ₀, μ₁) − (W²_γ(μ₀, μ₀) + W²_γ(μ₁, μ₁))/2``.
+    heat : {"euler", "expm"}, default "euler"
+        The heat evaluation; ``"euler"`` with ``steps`` backward-Euler substeps.
+    steps : int
+        Substeps of the ``"euler"`` heat.
+
+    Returns
+    -------
+    float
+        ``√W²``, in mesh units.
+
+    Raises
+    ------
+    ConvergenceError
+        The tolerance is not reached or the heat kernel underflows (t too small).
+    ValueError
+        A density that is negative, non-finite, of the wrong shape or of zero mass.
 
     Example
     -------
@@ -193,7 +226,40 @@ def wasserstein_barycenter(source, densities, weights=None, t: float | None = No
     2015, Algorithm 2) of (q, n) densities with weights α (default uniform, summing to 1);
     returns the (n,) barycenter density (``aᵀμ = 1``).
 
-    Iterates until the barycenter's relative change is below ``tol`` (L1 w.r.t. ``a``)."""
+    Iterates until the barycenter's relative change is below ``tol`` (L1 w.r.t. ``a``).
+
+    Parameters
+    ----------
+    source : Mesh or Operator
+        A mesh (its lumped cotangent operator) or an operator (its stiffness and lumped
+        areas a).
+    densities : array_like, shape (q, n)
+        Non-negative densities per vertex (each normalized to ``aᵀμ = 1``).
+    weights : array_like, shape (q,), optional
+        α, non-negative, summing to 1; default uniform.
+    t : float, optional
+        Heat time (``γ = 4t``), in squared mesh units; default ``8 A / n``.
+    iters : int, default 2000
+        Iteration limit.
+    tol : float, default 1e-9
+        Tolerance (the barycenter's relative L1 change).
+    heat : {"euler", "expm"}, default "euler"
+        The heat evaluation; ``"euler"`` with ``steps`` backward-Euler substeps.
+    steps : int
+        Substeps of the ``"euler"`` heat.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The barycenter density, ``aᵀμ = 1``.
+
+    Raises
+    ------
+    ConvergenceError
+        The tolerance is not reached in ``iters`` iterations or the heat kernel underflows.
+    ValueError
+        Bad densities or weights.
+    """
     h = _Heat(source, t, heat, steps)
     mus = np.atleast_2d(np.asarray(densities, dtype=np.float64))
     mus = np.stack([_density(h, m, f"densities[{i}]") for i, m in enumerate(mus)], axis=1)
