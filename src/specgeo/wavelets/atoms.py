@@ -30,8 +30,37 @@ def wavelet(source, frame: WaveletFrame, vertex, j: int | None = None, method: s
     function, ``1..J`` the wavelets ``g(t_j ·)``, ``None`` all J + 1).
 
     Returns (n,) for one vertex and one ``j``, (n, J+1) for ``j=None``; an array of P
-    vertices adds a leading axis of length P.  ``chebyshev`` as in
-    :func:`~specgeo.wavelets.wavelet_transform`."""
+    vertices adds a leading axis of length P.
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated) or the operator (Chebyshev).
+    frame : WaveletFrame
+        The frame.
+    vertex : int or array_like of int, shape (P,)
+        The centre vertex (vertices); free vertices of an Operator.
+    j : int, optional
+        The filter: 0 the scaling function, 1..J the wavelets; None all J + 1.
+    method : {"auto", "truncated", "chebyshev"}, default "auto"
+        The evaluator.
+    chebyshev : dict, optional
+        Options of the Chebyshev evaluator, as in :func:`~specgeo.wavelets.wavelet_transform`.
+
+    Returns
+    -------
+    numpy.ndarray
+        The atoms, shapes as above.
+
+    Raises
+    ------
+    ValueError
+        ``vertex`` not vertex indices, or a bad method.
+    IndexError
+        A vertex out of range or constrained.
+    SourceError
+        (Basis) a vertex where every function vanishes.
+    """
     g = None if j is None or not isinstance(frame, WaveletFrame) else frame.filter[j]
     ev = Evaluator(source, frame, method, chebyshev, g)
     if ev.method == "truncated":
@@ -72,7 +101,30 @@ def _energy(psi, mass, distance):
 
 def localization(psi, mass, distance, energy: float = 0.9):
     """The smallest radius r with ``Σ_{d(y) ≤ r} w_y ψ(y)² ≥ energy · Σ_y w_y ψ(y)²``
-    (``w = B·1``): a float for (n,) ``psi``, (q,) for (n, q)."""
+    (``w = B·1``): a float for (n,) ``psi``, (q,) for (n, q).
+
+    Parameters
+    ----------
+    psi : array_like, shape (n,) or (n, q)
+        The atom(s), finite, not zero.
+    mass : sparse matrix, shape (n, n)
+        The mass B (its row sums weigh the vertices).
+    distance : array_like, shape (n,)
+        Distance of each vertex from the atom's centre, finite and ≥ 0.
+    energy : float, default 0.9
+        The energy fraction, in (0, 1].
+
+    Returns
+    -------
+    float or numpy.ndarray, shape (q,)
+        The radius, in the units of ``distance``.
+
+    Raises
+    ------
+    ValueError
+        ``energy`` out of range, shapes that do not agree, non-finite input, negative
+        distances, or a zero ``psi``.
+    """
     if not 0 < energy <= 1:
         raise ValueError(f"energy must be in (0, 1], got {energy}")
     psi, d, e, total = _energy(psi, mass, distance)
@@ -86,7 +138,27 @@ def localization(psi, mass, distance, energy: float = 0.9):
 
 def spread(psi, mass, distance):
     """The RMS radius ``(Σ w d² ψ² / Σ w ψ²)^{1/2}`` (``w = B·1``): a float for (n,)
-    ``psi``, (q,) for (n, q)."""
+    ``psi``, (q,) for (n, q).
+
+    Parameters
+    ----------
+    psi : array_like, shape (n,) or (n, q)
+        The atom(s), finite, not zero.
+    mass : sparse matrix, shape (n, n)
+        The mass B (its row sums weigh the vertices).
+    distance : array_like, shape (n,)
+        Distance of each vertex from the atom's centre, finite and ≥ 0.
+
+    Returns
+    -------
+    float or numpy.ndarray, shape (q,)
+        The radius, in the units of ``distance``.
+
+    Raises
+    ------
+    ValueError
+        Shapes that do not agree, non-finite input, negative distances, or a zero ``psi``.
+    """
     psi, d, e, total = _energy(psi, mass, distance)
     r = np.sqrt((d[:, None] ** 2 * e).sum(axis=0) / total)
     return float(r[0]) if psi.ndim == 1 else r

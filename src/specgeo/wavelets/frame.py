@@ -57,6 +57,23 @@ def extrema(function, hi: float) -> tuple[float, float, float, float]:
     the grid neighbours of the best grid point.  Exact to rounding for an extremum whose
     basin spans several grid spacings (``hi/4096`` uniformly, 0.45 % relative near 0); the
     refined value is never worse than the grid value.
+
+    Parameters
+    ----------
+    function : callable
+        ``λ ↦ value``, vectorized over a 1-D array of λ.
+    hi : float
+        The interval's upper end, finite and > 0.
+
+    Returns
+    -------
+    tuple of float
+        ``(min, argmin, max, argmax)``.
+
+    Raises
+    ------
+    ValueError
+        ``hi`` not finite and positive.
     """
     if not (np.isfinite(hi) and hi > 0):
         raise ValueError(f"the interval end must be finite and positive, got {hi}")
@@ -87,6 +104,23 @@ def _lmax(lmax) -> float:
 
 class WaveletFrame:
     """A scaling function ``h`` and wavelets ``g(t_j λ)`` designed for ``[0, lmax]``.
+
+    Parameters
+    ----------
+    kernel : "mexican_hat", "abspline" or SpectralFilter
+        The wavelet kernel ``g`` at scale 1 (a single λ-defined filter).
+    scaling : SpectralFilter or callable
+        The scaling function ``h`` (a single λ-defined filter).
+    scales : array_like, shape (J,)
+        The wavelet scales ``t_j`` > 0.
+    lmax : float, Basis or Operator
+        The spectrum's upper end (a Basis: its largest eigenvalue; an Operator:
+        :func:`~specgeo.kernels.chebyshev.lambda_max`).
+
+    Raises
+    ------
+    ValueError
+        An unknown or bank/rank kernel or scaling function, bad scales, or a bad ``lmax``.
 
     Attributes
     ----------
@@ -190,6 +224,18 @@ def frame_bounds(frame: WaveletFrame, over=None) -> tuple[float, float]:
     both by :func:`extrema`, exact to rounding for extrema wider than ``over/4096`` — or a
     Basis: the exact bounds of the transform on it, the extrema of G over its eigenvalues
     (attained by the eigenvectors: ``‖W φ_i‖² = G(λ_i)``).
+
+    Parameters
+    ----------
+    frame : WaveletFrame
+        The frame.
+    over : None, float or Basis, optional
+        Where to take the extrema (above).
+
+    Returns
+    -------
+    tuple of float
+        ``(A, B)``, with ``A ‖f‖² ≤ ‖W f‖² ≤ B ‖f‖²``.
     """
     if isinstance(over, Basis):
         values = frame.G(over.eigenvalues)

@@ -131,14 +131,70 @@ def wavelet_transform(source, frame: WaveletFrame, f, method: str = "auto",
                       chebyshev: dict | None = None) -> np.ndarray:
     """``W f = [h(L̃) f, g(t_1 L̃) f, …, g(t_J L̃) f]``: (n, J+1), or (n, m, J+1) for (n, m) ``f``.
 
-    ``chebyshev`` holds options of the Chebyshev evaluator (``order``, ``tol``)."""
+    The spectral graph wavelet transform (D. K. Hammond, P. Vandergheynst, R. Gribonval,
+    *Wavelets on graphs via spectral graph theory*, Applied and Computational Harmonic
+    Analysis 2011).
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated) or the operator (Chebyshev).
+    frame : WaveletFrame
+        The frame (:func:`~specgeo.wavelets.wavelet_bank`).
+    f : array_like, shape (n,) or (n, m)
+        The function(s), finite.
+    method : {"auto", "truncated", "chebyshev"}, default "auto"
+        The evaluator; "auto" is truncated on a Basis, Chebyshev on an Operator.
+    chebyshev : dict, optional
+        Options of the Chebyshev evaluator (``order``, ``tol``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, J+1) or (n, m, J+1)
+        The coefficients, the scaling function's first.
+
+    Raises
+    ------
+    TypeError
+        ``frame`` is not a WaveletFrame, or ``source`` does not fit the method.
+    ValueError
+        An unknown method, Chebyshev options with a Basis, or input of the wrong shape or
+        not finite.
+    """
     ev = Evaluator(source, frame, method, chebyshev)
     return ev.apply(_functions(ev.n, f))
 
 
 def adjoint_wavelet_transform(source, frame: WaveletFrame, c, method: str = "auto",
                               chebyshev: dict | None = None) -> np.ndarray:
-    """``W* c = Σ_j g_j(L̃) c_j`` (the B-inner-product adjoint): (n,) or (n, m)."""
+    """``W* c = Σ_j g_j(L̃) c_j`` (the B-inner-product adjoint): (n,) or (n, m).
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated) or the operator (Chebyshev).
+    frame : WaveletFrame
+        The frame (:func:`~specgeo.wavelets.wavelet_bank`).
+    c : array_like, shape (n, J+1) or (n, m, J+1)
+        Coefficients, finite.
+    method : {"auto", "truncated", "chebyshev"}, default "auto"
+        The evaluator; "auto" is truncated on a Basis, Chebyshev on an Operator.
+    chebyshev : dict, optional
+        Options of the Chebyshev evaluator (``order``, ``tol``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,) or (n, m)
+        ``W* c``.
+
+    Raises
+    ------
+    TypeError
+        ``frame`` is not a WaveletFrame, or ``source`` does not fit the method.
+    ValueError
+        An unknown method, Chebyshev options with a Basis, or input of the wrong shape or
+        not finite.
+    """
     ev = Evaluator(source, frame, method, chebyshev)
     return ev.adjoint(_coefficients(ev.n, frame, c))
 
@@ -176,8 +232,43 @@ def inverse_wavelet_transform(source, frame: WaveletFrame, c, method: str = "aut
     same polynomials as the forward transform, so a Chebyshev ``W f`` is inverted to the CG
     tolerance whatever the expansion's accuracy.  ``solver="exact"``: on a Basis,
     ``f = Φ G(Λ)⁻¹ Φᵀ B W*c`` — the exact inverse with a full basis, the inverse on the span
-    of Φ otherwise.  Raises ``ValueError`` when the lower frame bound is not positive and
-    :class:`~specgeo.errors.ConvergenceError` when CG does not converge.
+    of Φ otherwise.
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        Eigenpairs (truncated) or the operator (Chebyshev).
+    frame : WaveletFrame
+        The frame (:func:`~specgeo.wavelets.wavelet_bank`).
+    c : array_like, shape (n, J+1) or (n, m, J+1)
+        Coefficients, finite.
+    method : {"auto", "truncated", "chebyshev"}, default "auto"
+        The evaluator; "auto" is truncated on a Basis, Chebyshev on an Operator.
+    solver : {"cg", "exact"}, default "cg"
+        Conjugate gradients, or the exact spectral inverse (Basis only).
+    tol : float, default 1e-10
+        Relative residual of CG, > 0.
+    maxiter : int, optional
+        CG iteration limit (SciPy's default when None).
+    chebyshev : dict, optional
+        Options of the Chebyshev evaluator (``order``, ``tol``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,) or (n, m)
+        The reconstructed function(s).
+
+    Raises
+    ------
+    TypeError
+        ``frame`` is not a WaveletFrame, or ``source`` does not fit the method.
+    ValueError
+        An unknown method, Chebyshev options with a Basis, or input of the wrong shape or
+        not finite.
+        Also: an unknown solver, ``tol ≤ 0``, or a lower frame bound that is not
+        positive.
+    ConvergenceError
+        CG does not converge.
     """
     if solver not in SOLVERS:
         raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
