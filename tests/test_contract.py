@@ -245,9 +245,7 @@ def test_the_deprecation_helper():
 #: ``Attributes`` section for result dataclasses and named tuples): the full pass is pending (issue 15 item
 #: 5; correspondence.partial belongs to another helper's branch); the list only shrinks
 NUMPYDOC_PENDING = {
-    "specgeo.mesh", "specgeo.distances.heat_geodesic",
-    "specgeo.datasets",
-    "specgeo.correspondence.partial",
+    "specgeo.mesh", "specgeo.distances.heat_geodesic", "specgeo.correspondence.partial",
 }
 
 

@@ -11,7 +11,20 @@ from scipy.special import jn_zeros, jnp_zeros
 
 
 def sphere_eigenvalues(k: int, radius: float = 1.0) -> np.ndarray:
-    """``l(l+1)/r²`` with multiplicity ``2l+1``."""
+    """``l(l+1)/r²`` with multiplicity ``2l+1``.
+
+    Parameters
+    ----------
+    k : int
+        Number of eigenvalues.
+    radius : float, default 1.0
+        The sphere's radius r.
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        The eigenvalues, ascending, with multiplicity, in inverse squared length units.
+    """
     vals = []
     l = 0  # noqa: E741
     while len(vals) < k:
@@ -29,12 +42,40 @@ def _lattice(k: int, a: float, b: float, factor: float, start: int) -> np.ndarra
 
 def rectangle_eigenvalues(k: int, a: float = 1.0, b: float = 1.0,
                           boundary: str = "neumann") -> np.ndarray:
-    """``π²(m²/a² + n²/b²)``, m, n ≥ 0 (Neumann) or ≥ 1 (Dirichlet)."""
+    """``π²(m²/a² + n²/b²)``, m, n ≥ 0 (Neumann) or ≥ 1 (Dirichlet).
+
+    Parameters
+    ----------
+    k : int
+        Number of eigenvalues.
+    a, b : float, default 1.0
+        The side lengths.
+    boundary : {"neumann", "dirichlet"}, default "neumann"
+        The boundary condition (any value but "neumann" is read as Dirichlet).
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        The eigenvalues, ascending, with multiplicity, in inverse squared length units.
+    """
     return _lattice(k, a, b, 1.0, 0 if boundary == "neumann" else 1)
 
 
 def flat_torus_eigenvalues(k: int, a: float = 1.0, b: float = 1.0) -> np.ndarray:
-    """``4π²(m²/a² + n²/b²)`` for all integers m, n."""
+    """``4π²(m²/a² + n²/b²)`` for all integers m, n.
+
+    Parameters
+    ----------
+    k : int
+        Number of eigenvalues.
+    a, b : float, default 1.0
+        The periods of ``ℝ²/(aℤ × bℤ)``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        The eigenvalues, ascending, with multiplicity, in inverse squared length units.
+    """
     m = int(np.ceil(np.sqrt(k) * max(a, b) / min(a, b))) + 3
     i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing="ij")
     return np.sort((4 * np.pi**2 * ((i / a) ** 2 + (j / b) ** 2)).ravel())[:k]
@@ -44,6 +85,20 @@ def disk_eigenvalues(k: int, radius: float = 1.0, boundary: str = "dirichlet") -
     """Squares of Bessel zeros ``j_{m,s}`` (Dirichlet) or ``j'_{m,s}`` (Neumann) over r².
 
     Modes with m > 0 have multiplicity 2 (cos mθ, sin mθ); Neumann adds the zero mode.
+
+    Parameters
+    ----------
+    k : int
+        Number of eigenvalues.
+    radius : float, default 1.0
+        The disk's radius r.
+    boundary : {"dirichlet", "neumann"}, default "dirichlet"
+        The boundary condition (any value but "dirichlet" is read as Neumann).
+
+    Returns
+    -------
+    numpy.ndarray, shape (k,)
+        The eigenvalues, ascending, with multiplicity, in inverse squared length units.
     """
     zeros = jn_zeros if boundary == "dirichlet" else jnp_zeros
     vals = [] if boundary == "dirichlet" else [0.0]

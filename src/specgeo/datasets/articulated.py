@@ -52,7 +52,27 @@ def _capsule(length: float, radius: float, count: int) -> np.ndarray:
 def tube_figure(length: float = 4.0, radius: float = 0.3, count: int = 40) -> Mesh:
     """The rest pose: a capsule of ``length`` along x (from 0 to ``length``) with
     ``count`` vertices around, reshaped asymmetrically (see the module docstring).
-    ``count = 40`` gives about 3 000 vertices."""
+    ``count = 40`` gives about 3 000 vertices.
+
+    Parameters
+    ----------
+    length : float, default 4.0
+        Length along x, > 0.
+    radius : float, default 0.3
+        The capsule's radius before reshaping, in (0, length/2).
+    count : int, default 40
+        Vertices around each ring, ≥ 8.
+
+    Returns
+    -------
+    Mesh
+        The closed rest pose (genus 0, no symmetry).
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range.
+    """
     if not (length > 0 and 0 < radius < length / 2 and count >= 8):
         raise ValueError(f"need length > 0, 0 < radius < length/2, count ≥ 8; got "
                          f"{length}, {radius}, {count}")
@@ -72,7 +92,31 @@ def articulate(mesh: Mesh, joints=(0.35, 0.7), angles=(0.6, -0.5), width: float 
                length: float | None = None) -> Mesh:
     """Bend a figure made by :func:`tube_figure` at ``joints`` (fractions of its length)
     by ``angles`` (radians, in the xy-plane), each bend spread smoothly over ``width``
-    (fraction of the length).  The centre line keeps its length exactly."""
+    (fraction of the length).  The centre line keeps its length exactly.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A figure along x (from :func:`tube_figure`).
+    joints : sequence of float, default (0.35, 0.7)
+        Bend positions, as fractions of the length.
+    angles : sequence of float, default (0.6, -0.5)
+        One bend angle per joint, in radians.
+    width : float, default 0.25
+        The spread of each bend, as a fraction of the length.
+    length : float, optional
+        The figure's length; default its extent in x.
+
+    Returns
+    -------
+    Mesh
+        The bent figure, same faces and vertex order (near-isometric to ``mesh``).
+
+    Raises
+    ------
+    ValueError
+        Not one angle per joint.
+    """
     joints, angles = np.atleast_1d(joints), np.atleast_1d(angles)
     if joints.shape != angles.shape:
         raise ValueError("give one angle per joint")
@@ -99,7 +143,22 @@ def articulate(mesh: Mesh, joints=(0.35, 0.7), angles=(0.6, -0.5), width: float 
 
 def tube_poses(n_poses: int = 4, count: int = 40, seed: int = 0) -> list[Mesh]:
     """The rest pose followed by ``n_poses − 1`` random articulations (angles uniform in
-    ±0.7 rad at the two joints): a class of near-isometric shapes with identity maps."""
+    ±0.7 rad at the two joints): a class of near-isometric shapes with identity maps.
+
+    Parameters
+    ----------
+    n_poses : int, default 4
+        Number of shapes, the rest pose included.
+    count : int, default 40
+        Vertices around each ring (:func:`tube_figure`).
+    seed : int, default 0
+        Seed of the random angles.
+
+    Returns
+    -------
+    list of Mesh
+        The poses, with equal vertex order (the ground-truth map is the identity).
+    """
     rest = tube_figure(count=count)
     rng = np.random.default_rng(seed)
     return [rest] + [articulate(rest, angles=rng.uniform(-0.7, 0.7, 2))

@@ -35,7 +35,30 @@ def tangent_angle(u, profile: str = "arc", angle: float = np.pi, waves: float = 
 
 def bend(mesh: Mesh, profile: str = "arc", angle: float = np.pi, waves: float = 1.0) -> Mesh:
     """The planar ``mesh`` bent isometrically along x (module docstring; profiles as
-    :func:`tangent_angle`, with s = x − min x over the length of the mesh in x)."""
+    :func:`tangent_angle`, with s = x − min x over the length of the mesh in x).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded planar mesh in z = 0 with an extent along x.
+    profile : {"arc", "wave"}, default "arc"
+        The bend profile.
+    angle : float, default π
+        Total turning (arc) or peak slope angle (wave), in radians.
+    waves : float, default 1.0
+        Number of periods of the wave profile.
+
+    Returns
+    -------
+    Mesh
+        The bent mesh (x, z bent, y kept), same faces; isometric to ``mesh``.
+
+    Raises
+    ------
+    ValueError
+        An intrinsic or non-planar mesh, no extent along x, a non-finite angle or waves, or
+        an unknown profile.
+    """
     if mesh.face_lengths is not None:
         raise ValueError("bend() needs an embedded mesh, not one with intrinsic face_lengths")
     v = mesh.vertices
@@ -61,13 +84,39 @@ def bend(mesh: Mesh, profile: str = "arc", angle: float = np.pi, waves: float = 
 def bent_sheet(a: float = 1.0, b: float = 0.6, n: int = 16, profile: str = "arc",
                angle: float = np.pi, waves: float = 1.0) -> Mesh:
     """``rectangle(a, b, n)`` bent by :func:`bend`; the flat sheet has the same vertices
-    (in order) and faces, so vertex-wise comparisons are meaningful."""
+    (in order) and faces, so vertex-wise comparisons are meaningful.
+
+    Parameters
+    ----------
+    a, b, n
+        As for :func:`~specgeo.datasets.rectangle`.
+    profile, angle, waves
+        As for :func:`bend`.
+
+    Returns
+    -------
+    Mesh
+        The bent sheet.
+    """
     return bend(rectangle(a, b, n), profile, angle, waves)
 
 
 def rigid_motion(mesh: Mesh, seed=None) -> Mesh:
     """``mesh`` under a random rotation (uniform on SO(3)) and a random translation of the
-    order of its bounding-box diagonal; intrinsic ``face_lengths`` are kept."""
+    order of its bounding-box diagonal; intrinsic ``face_lengths`` are kept.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh to move.
+    seed : int or numpy.random.Generator, optional
+        Seed of the motion.
+
+    Returns
+    -------
+    Mesh
+        The moved mesh, same faces (isometric to ``mesh``).
+    """
     rng = np.random.default_rng(seed)
     rot = Rotation.random(random_state=rng).as_matrix()
     v = mesh.vertices

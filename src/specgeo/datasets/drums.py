@@ -95,8 +95,29 @@ def polygon_mesh(outline, holes=(), h: float | None = None) -> Mesh:
 
     ``h`` is the target edge length (default: 1/30 of the outline's bounding-box diagonal).
     The vertices lie in z = 0; the first ones are the boundary samples, outline first,
-    in the polygons' order.  Raises :class:`~specgeo.errors.MeshError` if the result
-    does not conform to the boundary (a side thinner than about h: use a smaller h).
+    in the polygons' order.
+
+    Parameters
+    ----------
+    outline : array_like, shape (p, 2)
+        The outer polygon, p ≥ 3 (a repeated closing vertex is dropped).
+    holes : sequence of array_like, shape (q, 2)
+        Polygons removed from the inside.
+    h : float, optional
+        Target edge length; default 1/30 of the outline's bounding-box diagonal.
+
+    Returns
+    -------
+    Mesh
+        The planar mesh (z = 0).
+
+    Raises
+    ------
+    ValueError
+        A polygon that is not a finite (p, 2) array with p ≥ 3, or with a zero-length side.
+    MeshError
+        The result does not conform to the boundary (a side thinner than about h: use a
+        smaller h).
 
     Example
     -------
@@ -168,6 +189,24 @@ def gww_drums(n: int = 8, tiles: bool = True) -> tuple[Mesh, Mesh]:
 
     ``tiles=True``: every half-square subdivided into n² triangles (7n² per drum);
     ``tiles=False``: each polygon meshed by :func:`polygon_mesh` with ``h = 1/n``.
+
+    Parameters
+    ----------
+    n : int, default 8
+        Resolution, ≥ 1.
+    tiles : bool, default True
+        Tile-congruent meshes (above) or independent polygon meshes.
+
+    Returns
+    -------
+    tuple of Mesh
+        The two planar drums (z = 0); the continuous domains are isospectral (C. Gordon,
+        D. Webb, S. Wolpert, *One cannot hear the shape of a drum*, Bull. AMS 1992).
+
+    Raises
+    ------
+    ValueError
+        ``n`` not a positive integer.
     """
     if not (isinstance(n, (int, np.integer)) and n >= 1):
         raise ValueError(f"n must be a positive integer, got {n!r}")
@@ -202,14 +241,45 @@ def mickey_radius(ears: float = 0.55, width: float = 0.32):
 
 
 def mickey(n: int = 256, ears: float = 0.55, width: float = 0.32) -> np.ndarray:
-    """The Mickey-like outline of :func:`mickey_radius` at ``n`` angles."""
+    """The Mickey-like outline of :func:`mickey_radius` at ``n`` angles.
+
+    Parameters
+    ----------
+    n : int, default 256
+        Number of outline vertices, ≥ 3.
+    ears, width : float
+        As for :func:`mickey_radius` (defaults 0.55, 0.32).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 2)
+        The outline.
+    """
     return star_polygon(mickey_radius(ears, width), n)
 
 
 def star_drum(radius, rings: int = 20) -> Mesh:
     """The star-shaped domain ``{ρ < r(θ)}``: :func:`~specgeo.datasets.disk` with every
     vertex (ρ, θ) moved to (ρ·r(θ), θ) — the same connectivity as the disk, so a disk
-    can be deformed into it exactly (isospectralization tests)."""
+    can be deformed into it exactly (isospectralization tests).
+
+    Parameters
+    ----------
+    radius : callable
+        ``r(θ) > 0``, vectorized over an array of angles.
+    rings : int, default 20
+        Rings of the underlying disk.
+
+    Returns
+    -------
+    Mesh
+        The planar domain (z = 0).
+
+    Raises
+    ------
+    ValueError
+        ``r(θ)`` not finite and positive.
+    """
     base = disk(1.0, rings)
     p = base.vertices[:, :2]
     theta = np.arctan2(p[:, 1], p[:, 0])
@@ -220,7 +290,27 @@ def star_drum(radius, rings: int = 20) -> Mesh:
 
 
 def annulus(outer: float = 1.0, inner: float = 0.5, h: float | None = None) -> Mesh:
-    """The annulus ``inner < |x| < outer`` (χ = 0); boundary polygons of side ≈ h."""
+    """The annulus ``inner < |x| < outer`` (χ = 0); boundary polygons of side ≈ h.
+
+    Parameters
+    ----------
+    outer, inner : float, default 1.0, 0.5
+        The radii, ``0 < inner < outer``.
+    h : float, optional
+        Target edge length; default ``outer / 20``.
+
+    Returns
+    -------
+    Mesh
+        The planar annulus (z = 0).
+
+    Raises
+    ------
+    ValueError
+        Radii not ordered as ``0 < inner < outer``.
+    MeshError
+        A mesh that does not conform to the boundary (:func:`polygon_mesh`).
+    """
     if not 0 < inner < outer:
         raise ValueError(f"need 0 < inner < outer, got inner={inner}, outer={outer}")
     h = outer / 20 if h is None else h

@@ -29,6 +29,18 @@ def icosphere(subdivisions: int = 4, radius: float = 1.0) -> Mesh:
     """Loop-subdivided icosahedron projected on a sphere: ``10·4^s + 2`` vertices.
 
     s = 5, 6, 7 give 10 242, 40 962 and 163 842 vertices.
+
+    Parameters
+    ----------
+    subdivisions : int, default 4
+        s, the number of 1-to-4 subdivisions.
+    radius : float, default 1.0
+        The sphere's radius.
+
+    Returns
+    -------
+    Mesh
+        The closed sphere mesh (spectrum :func:`sphere_eigenvalues`).
     """
     mesh = icosahedron()
     v, f = mesh.vertices.copy(), mesh.faces.copy()
@@ -60,6 +72,18 @@ def rectangle(a: float = 1.0, b: float = 1.0, n: int = 96) -> Mesh:
     by a vertex on each side (n = 96 gives about 10 500 vertices).  Near-equilateral
     triangles make linear FEM accurate and isotropic (a grid split along one diagonal errs
     three times more on the diagonal modes).
+
+    Parameters
+    ----------
+    a, b : float, default 1.0
+        The side lengths.
+    n : int, default 96
+        Vertices along the bottom edge.
+
+    Returns
+    -------
+    Mesh
+        The planar rectangle (z = 0; spectrum :func:`rectangle_eigenvalues`).
     """
     h, rows, hy = _hex_rows(a, b, n, periodic=False)
     pts = []
@@ -76,6 +100,19 @@ def flat_torus(a: float = 1.0, b: float = 1.0, n: int = 96) -> Mesh:
 
     The flat metric has no isometric embedding in ℝ³, so the mesh carries it intrinsically
     (``Mesh.face_lengths``); its vertices are a ring torus, for display only.
+
+    Parameters
+    ----------
+    a, b : float, default 1.0
+        The periods.
+    n : int, default 96
+        Vertices per lattice row.
+
+    Returns
+    -------
+    Mesh
+        The closed torus with its intrinsic flat metric (spectrum
+        :func:`flat_torus_eigenvalues`).
     """
     h, rows, hy = _hex_rows(a, b, n, periodic=True)
     i, j = (x.ravel() for x in np.meshgrid(np.arange(n), np.arange(rows), indexing="xy"))
@@ -111,6 +148,18 @@ def disk(radius: float = 1.0, rings: int = 40) -> Mesh:
 
     ``1 + 3·rings·(rings+1)`` vertices (rings = 57 gives 9 919); the boundary is a regular
     polygon of ``6·rings`` sides inscribed in the circle.
+
+    Parameters
+    ----------
+    radius : float, default 1.0
+        The disk's radius.
+    rings : int, default 40
+        Number of rings around the centre.
+
+    Returns
+    -------
+    Mesh
+        The planar disk (z = 0; spectrum :func:`disk_eigenvalues`).
     """
     pts = [np.zeros((1, 2))]
     for r in range(1, rings + 1):
