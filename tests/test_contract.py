@@ -242,10 +242,11 @@ def test_the_deprecation_helper():
 
 # ------------------------------------------------------------------ docstrings
 #: modules (or packages) whose public callables lack a numpydoc ``Parameters`` section (an
-#: ``Attributes`` section for result dataclasses and named tuples): the full pass is pending (issue 15 item
-#: 5; correspondence.partial belongs to another helper's branch); the list only shrinks
+#: ``Attributes`` section for result dataclasses and named tuples): the files other helpers'
+#: branches are editing (issue 15 item 5); the list only shrinks
 NUMPYDOC_PENDING = {
-    "specgeo.mesh", "specgeo.distances.heat_geodesic", "specgeo.correspondence.partial",
+    "specgeo.mesh.intrinsic", "specgeo.distances.heat_geodesic",
+    "specgeo.correspondence.partial",
 }
 
 

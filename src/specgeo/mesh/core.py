@@ -59,7 +59,20 @@ def _as_cells(cells, n_vertices: int, arity: int, what: str) -> np.ndarray:
 
 
 class PointCloud:
-    """A set of points in R³ (``points`` (n, 3) float64), optionally with normals."""
+    """A set of points in R³ (``points`` (n, 3) float64), optionally with normals.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3) or (n, 2)
+        Finite coordinates; (n, 2) points are lifted to z = 0.
+    normals : array_like, shape (n, 3), optional
+        One normal per point.
+
+    Raises
+    ------
+    MeshError
+        Points or normals of the wrong shape or not finite, or normals of another length.
+    """
 
     def __init__(self, points, normals=None):
         self.points = _as_points(points, "points")
@@ -269,7 +282,21 @@ class Mesh:
 
 
 class TetMesh:
-    """A tetrahedral mesh: ``vertices`` (n, 3) float64 and ``tets`` (m, 4) int64."""
+    """A tetrahedral mesh: ``vertices`` (n, 3) float64 and ``tets`` (m, 4) int64.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+        Finite coordinates.
+    tets : array_like of int, shape (m, 4)
+        Vertex indices of each tetrahedron, in range and distinct within a tet.
+
+    Raises
+    ------
+    MeshError
+        Arrays of the wrong shape, non-finite coordinates, non-integer, out-of-range or
+        repeated indices.
+    """
 
     def __init__(self, vertices, tets):
         self.vertices = _as_points(vertices, "vertices")

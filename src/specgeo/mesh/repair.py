@@ -25,10 +25,22 @@ __all__ = ["RepairResult", "repair", "orient_faces"]
 class RepairResult:
     """Result of :func:`repair`.
 
-    ``vertex_map[i]``: input vertex the new vertex ``i`` came from
-    (``mesh.vertices == input.vertices[vertex_map]``); ``old_to_new[j]``: new index of input
-    vertex ``j`` (a merged duplicate maps to its representative), -1 if removed;
-    ``face_map[k]``: input face of new face ``k``; ``log``: one line per change.
+    Attributes
+    ----------
+    mesh : Mesh
+        The repaired mesh.
+    vertex_map : numpy.ndarray of int, shape (n',)
+        ``vertex_map[i]``: the input vertex the new vertex ``i`` came from
+        (``mesh.vertices == input.vertices[vertex_map]``).
+    old_to_new : numpy.ndarray of int, shape (n,)
+        ``old_to_new[j]``: the new index of input vertex ``j`` (a merged duplicate maps to its
+        representative), -1 if removed.
+    face_map : numpy.ndarray of int, shape (m',)
+        ``face_map[k]``: the input face of new face ``k``.
+    log : list of str
+        One line per change.
+    n_flipped : int
+        Faces flipped by ``orient=True``.
     """
 
     mesh: Mesh
@@ -54,6 +66,18 @@ def orient_faces(mesh: Mesh) -> tuple[Mesh, int]:
     Patches are connected through manifold edges.  Each patch keeps the orientation of the
     majority of its faces, except that closed patches are oriented to enclose positive signed
     volume.  Non-orientable patches (Möbius) stay inconsistent along a cut.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh (intrinsic ``face_lengths`` follow their faces).
+
+    Returns
+    -------
+    mesh : Mesh
+        The same vertices with consistently oriented faces.
+    n_flipped : int
+        Number of faces flipped.
     """
     flip, _, _ = orientation_solve(mesh)
     f, fl = _flip_rows(mesh.faces, mesh.face_lengths, flip)
@@ -88,6 +112,10 @@ def repair(mesh: Mesh, *, merge_duplicate_vertices: bool = True, tol: float = 0.
            ) -> RepairResult:
     """Clean ``mesh``; the steps run in the order of the keyword arguments.
 
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh to clean.
     merge_duplicate_vertices, tol
         Merge vertices closer than ``tol`` (exact duplicates for ``tol=0``) into the one with
         the lowest index; faces that collapse are dropped.
@@ -101,6 +129,16 @@ def repair(mesh: Mesh, *, merge_duplicate_vertices: bool = True, tol: float = 0.
         ``'all'`` or ``'largest'`` (the connected component with the most vertices).
     orient
         Orient faces consistently (see :func:`orient_faces`).
+
+    Returns
+    -------
+    RepairResult
+        The clean mesh, the vertex and face maps and the log.
+
+    Raises
+    ------
+    ValueError
+        An unknown ``keep`` or a negative ``tol``.
     """
     if keep not in ("all", "largest"):
         raise ValueError(f"keep must be 'all' or 'largest', got {keep!r}")
@@ -173,7 +211,27 @@ def repair(mesh: Mesh, *, merge_duplicate_vertices: bool = True, tol: float = 0.
 def partial_shape(mesh: Mesh, keep) -> tuple[Mesh, np.ndarray]:
     """The part of ``mesh`` made of the faces whose three vertices are in ``keep`` (a
     boolean mask or indices); returns it and, for each of its vertices, the index of
-    that vertex in ``mesh`` (the ground-truth correspondence)."""
+    that vertex in ``mesh`` (the ground-truth correspondence).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The full mesh.
+    keep : array_like of bool, shape (n,), or of int
+        The kept vertices.
+
+    Returns
+    -------
+    part : Mesh
+        The faces of ``mesh`` with three kept vertices, and the vertices they use.
+    vertices : numpy.ndarray of int
+        For each vertex of ``part``, its index in ``mesh``.
+
+    Raises
+    ------
+    MeshError
+        The kept vertices span no face.
+    """
     mask = np.zeros(mesh.n_vertices, bool)
     mask[np.asarray(keep)] = True
     faces = mesh.faces[mask[mesh.faces].all(axis=1)]

@@ -186,7 +186,39 @@ def orientation_solve(mesh: Mesh):
 # ------------------------------------------------------------------ reports
 @dataclass(frozen=True)
 class MeshReport:
-    """Diagnostics of a triangle :class:`Mesh` (see :func:`report`)."""
+    """Diagnostics of a triangle :class:`Mesh` (see :func:`report` for the definitions).
+
+    Attributes
+    ----------
+    n_vertices, n_faces, n_edges : int
+        Element counts.
+    area : float
+        Total face area, in squared mesh units.
+    bbox_min, bbox_max : tuple of float
+        Corners of the axis-aligned bounding box.
+    bbox_diagonal, mean_edge_length : float
+        Lengths, in mesh units.
+    n_boundary_edges, n_boundary_loops : int
+        Boundary counts.
+    boundary_loop_lengths : tuple of int
+        Edges per boundary loop.
+    n_components : int
+        Edge-connected components.
+    component_sizes : tuple of int
+        Vertices per component.
+    euler_characteristic : int
+        ``V − E + F``.
+    genus : int or None
+        For closed, connected, orientable manifolds only.
+    n_unreferenced_vertices, n_duplicate_vertices, n_degenerate_faces, n_duplicate_faces : int
+        Defect counts.
+    n_nonmanifold_edges, n_nonmanifold_vertices, n_repeated_directed_edges : int
+        Topological defect counts.
+    is_oriented, is_orientable, is_closed, is_manifold : bool
+        Topological flags.
+    signed_volume : float or None
+        Enclosed volume, for closed oriented meshes only.
+    """
 
     n_vertices: int
     n_faces: int
@@ -224,7 +256,26 @@ class MeshReport:
 
 @dataclass(frozen=True)
 class TetMeshReport:
-    """Diagnostics of a :class:`TetMesh` (see :func:`report`)."""
+    """Diagnostics of a :class:`TetMesh` (see :func:`report`).
+
+    Attributes
+    ----------
+    n_vertices, n_tets : int
+        Element counts.
+    volume : float
+        Total volume, in cubed mesh units.
+    bbox_min, bbox_max : tuple of float
+        Corners of the axis-aligned bounding box.
+    bbox_diagonal, mean_edge_length : float
+        Lengths, in mesh units.
+    n_inverted_tets, n_degenerate_tets, n_duplicate_tets : int
+        Tets of negative signed volume, of volume ≤ 1e-12·bbox_diagonal³, and repeating
+        an earlier tet's vertex set.
+    n_boundary_faces, n_boundary_vertices, n_unreferenced_vertices, n_components : int
+        Counts of the boundary surface and of the connectivity.
+    is_oriented : bool
+        Every tet has positive signed volume.
+    """
 
     n_vertices: int
     n_tets: int
@@ -326,6 +377,21 @@ def report(mesh) -> MeshReport | TetMeshReport:
     opposite directions); ``is_orientable`` that such an orientation exists over the manifold
     edges.  ``genus`` is given for closed, connected, orientable manifolds and
     ``signed_volume`` for closed oriented meshes.
+
+    Parameters
+    ----------
+    mesh : Mesh or TetMesh
+        The mesh to diagnose.
+
+    Returns
+    -------
+    MeshReport or TetMeshReport
+        The diagnostics.
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is neither a Mesh nor a TetMesh.
     """
     if isinstance(mesh, TetMesh):
         return _tet_report(mesh)
@@ -335,7 +401,19 @@ def report(mesh) -> MeshReport | TetMeshReport:
 
 
 def format_report(rep) -> str:
-    """Human-readable multi-line text of a :class:`MeshReport` / :class:`TetMeshReport`."""
+    """Human-readable multi-line text of a :class:`MeshReport` / :class:`TetMeshReport`.
+
+    Parameters
+    ----------
+    rep : MeshReport or TetMeshReport
+        The report.
+
+    Returns
+    -------
+    str
+        A title line and one ``name  value`` line per field (floats to 6 digits, long
+        tuples cut after 10 items).
+    """
     def fmt(x):
         if isinstance(x, float):
             return f"{x:.6g}"

@@ -22,8 +22,24 @@ POINT_FORMATS = ("xyz", "txt", "pts", "asc", "csv")
 def read_mesh(path) -> Mesh | TetMesh:
     """Read a triangle mesh (OFF, OBJ, PLY, STL, VTK) or a tetrahedral mesh (VTK).
 
-    The vertex order of the file is kept; polygons become triangle fans.  Raises
-    :class:`MeshFormatError` (file, problem, line) for every malformed or unreadable file.
+    The vertex order of the file is kept; polygons become triangle fans.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file; the format follows its extension (.off .obj .ply .stl .vtk).
+
+    Returns
+    -------
+    Mesh or TetMesh
+        The mesh (a TetMesh for a VTK file of tetrahedra).
+
+    Raises
+    ------
+    MeshFormatError
+        An unsupported extension or a malformed or unreadable file (file, problem, line).
+    MeshError
+        Geometry that does not make a valid mesh (non-finite coordinates, bad indices).
     """
     path = Path(path)
     ext = _ext(path)
@@ -44,6 +60,20 @@ def write_mesh(path, mesh) -> None:
     .xyz.  Coordinates are written exactly (``%.17g`` / float64), except STL (float32).
     The file is replaced atomically (:func:`specgeo.io_safety.atomic_path`): an interrupted
     write leaves the previous file intact.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    mesh : Mesh, TetMesh or PointCloud
+        What to write.
+
+    Raises
+    ------
+    MeshFormatError
+        An unsupported extension, or one that cannot store this kind of mesh.
+    TypeError
+        ``mesh`` is not a Mesh, TetMesh or PointCloud.
     """
     path = Path(path)
     ext = _ext(path)

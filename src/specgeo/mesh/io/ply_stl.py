@@ -77,12 +77,39 @@ def _write_stl(path: Path, mesh: Mesh) -> None:
 
 
 def from_trimesh(tm) -> Mesh:
-    """A :class:`Mesh` from a ``trimesh.Trimesh`` (same vertex order)."""
+    """A :class:`Mesh` from a ``trimesh.Trimesh`` (same vertex order).
+
+    Parameters
+    ----------
+    tm : trimesh.Trimesh
+        The triangle mesh.
+
+    Returns
+    -------
+    Mesh
+        Its vertices and faces.
+
+    Raises
+    ------
+    MeshError
+        Geometry that does not make a valid mesh.
+    """
     return Mesh(np.asarray(tm.vertices), np.asarray(tm.faces))
 
 
 def to_trimesh(mesh: Mesh):
-    """A ``trimesh.Trimesh`` of ``mesh`` (``process=False``: nothing merged or reordered)."""
+    """A ``trimesh.Trimesh`` of ``mesh`` (``process=False``: nothing merged or reordered).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The triangle mesh.
+
+    Returns
+    -------
+    trimesh.Trimesh
+        Copies of its vertices and faces.
+    """
     import trimesh
 
     return trimesh.Trimesh(vertices=np.array(mesh.vertices), faces=np.array(mesh.faces),

@@ -16,7 +16,23 @@ from .formats import MESH_FORMATS, POINT_FORMATS, read_mesh
 
 def read_points(path) -> PointCloud:
     """Read a point cloud: ``.xyz``/``.txt``/``.pts``/``.asc``/``.csv`` text (x y z per line,
-    extra columns ignored, '#' comments) or the vertices of any mesh file."""
+    extra columns ignored, '#' comments) or the vertices of any mesh file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file; a first line of column names is skipped.
+
+    Returns
+    -------
+    PointCloud
+        The points, in file order.
+
+    Raises
+    ------
+    MeshFormatError
+        An unsupported extension, no points, or a malformed or unreadable file.
+    """
     path = Path(path)
     ext = _ext(path)
     if ext in POINT_FORMATS:
