@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..linalg import factorize
+from ..linalg import Factorization, factorize
 from .base import Operator
 
 
@@ -61,7 +61,7 @@ class FreeOperator:
             self._inv_mass = 1.0 / d
         else:
             self._inv_mass = None
-        self._fac = None
+        self._fac: Factorization | None = None
 
     @property
     def n(self) -> int:
