@@ -150,13 +150,19 @@ def test_deprecated_aliases_map_banned_names_onto_parameters():
 def test_no_banned_names_in_the_modules_the_walk_skips():
     """``correspondence.registration`` and ``correspondence.study`` export names that the
     subpackage does not re-export (``build_tensor``, ``pair_scores``, …): their signatures
-    follow §1 too, with the old spellings kept as aliases."""
+    follow §1 too, with the old spellings kept as aliases, and they document their
+    parameters."""
     for module in ("specgeo.correspondence.registration", "specgeo.correspondence.study"):
         mod = importlib.import_module(module)
         for attr in mod.__all__:
-            sig = _signature(getattr(mod, attr))
-            if sig is not None:
-                assert not set(sig.parameters) & BANNED.keys(), (module, attr)
+            obj = getattr(mod, attr)
+            sig = _signature(obj)
+            if sig is None:
+                continue
+            assert not set(sig.parameters) & BANNED.keys(), (module, attr)
+            if callable(obj) and not _pending(obj.__module__):
+                assert re.search(r"^(Attributes|Parameters)\n-{10}", inspect.getdoc(obj) or "",
+                                 re.M), f"{module}.{attr}: no numpydoc Parameters section"
     from specgeo.correspondence.study import pair_scores
     from specgeo.correspondence.tensor_matching import build_tensor
 

@@ -15,7 +15,18 @@ from ..mesh.core import Mesh
 
 
 def edge_graph(mesh: Mesh) -> sp.csr_matrix:
-    """The (n, n) symmetric edge graph weighted by edge lengths."""
+    """The (n, n) symmetric edge graph weighted by edge lengths.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        ``G_ij = ‖x_i − x_j‖`` for every edge ij (Dijkstra on it gives edge geodesics).
+    """
     e = mesh.edges
     w = np.linalg.norm(mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]], axis=1)
     n = mesh.n_vertices
@@ -26,7 +37,31 @@ def edge_graph(mesh: Mesh) -> sp.csr_matrix:
 def farthest_points(mesh: Mesh, count: int, seeds=None) -> np.ndarray:
     """``count`` vertices by geodesic (edge-graph) farthest-point sampling: the ``seeds``
     (default vertex 0) first, then repeatedly the vertex farthest from those chosen.  Any
-    prefix of the result is itself a farthest-point sample (nested levels)."""
+    prefix of the result is itself a farthest-point sample (nested levels).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh.
+    count : int
+        Number of samples, in [number of seeds, n].
+    seeds : int or array_like of int, optional
+        The first samples (deduplicated); default vertex 0.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (count,)
+        The sampled vertices, seeds first.
+
+    Raises
+    ------
+    InputError
+        ``count`` out of range.
+    IndexRangeError
+        A seed out of range.
+    MeshError
+        The mesh is disconnected and a component has no seed.
+    """
     n = mesh.n_vertices
     seeds = np.unique(np.atleast_1d(0 if seeds is None else np.asarray(seeds, np.int64)))
     if not 1 <= count <= n or len(seeds) > count:

@@ -50,7 +50,19 @@ from .maps import PointMap
 class Registration:
     """The result of :func:`register`: the point map **source → target**, the final feature
     pairs (p, 2) (source vertex, target vertex), each source vertex's match score
-    ``exp(−‖HKC_S(x) − HKC_T(T(x))‖²)`` (eq. 5.2.3), and per-level information."""
+    ``exp(−‖HKC_S(x) − HKC_T(T(x))‖²)`` (eq. 5.2.3), and per-level information.
+
+    Attributes
+    ----------
+    pointmap : PointMap
+        The dense map source → target.
+    features : numpy.ndarray of int, shape (p, 2)
+        The final feature pairs (the given ones and those added by feature expansion).
+    scores : numpy.ndarray, shape (n_source,)
+        Each source vertex's match score, in (0, 1].
+    levels : list of dict
+        Per level: ``level``, ``samples``, ``features``, ``seconds``.
+    """
     pointmap: PointMap
     features: np.ndarray
     scores: np.ndarray
@@ -61,7 +73,24 @@ def heat_kernel_coordinates_distance(basis: Basis, anchors, t: float):
     """Heat kernel coordinates in distance form, ``√(−4t log ĥ_t(x, c_i))`` (n, z) with the
     normalized kernel ĥ of :func:`heat_kernel_distance`, and the raw magnitudes
     ``‖HKC(x)‖`` (n,) that order the propagation (full heat kernel, constant mode
-    included; values a truncated kernel leaves at zero or below saturate the coordinate)."""
+    included; values a truncated kernel leaves at zero or below saturate the coordinate).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenbasis.
+    anchors : array_like of int, shape (z,)
+        The feature vertices c_i.
+    t : float
+        Heat time, > 0.
+
+    Returns
+    -------
+    coordinates : numpy.ndarray, shape (n, z)
+        ``√(−4t log ĥ_t(x, c_i))``, in mesh units.
+    magnitudes : numpy.ndarray, shape (n,)
+        ``‖HKC(x)‖`` of the raw kernel values.
+    """
     a = np.asarray(anchors, np.int64)
     rows = kernel_rows(basis, heat(float(t)), a)                         # (z, n)
     diag = np.sqrt(diagonal(basis, heat(float(t))))
@@ -72,7 +101,18 @@ def heat_kernel_coordinates_distance(basis: Basis, anchors, t: float):
 def default_time(basis: Basis) -> float:
     """``t = 0.03 · area``: a diffusion length ``√(4t) ≈ 0.35 √area``, far enough for every
     vertex to feel several features, short enough for the coordinates not to saturate at
-    the uniform ``1/area`` (measured best on the tube figures, 0.3 for area 9.2)."""
+    the uniform ``1/area`` (measured best on the tube figures, 0.3 for area 9.2).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenbasis (its mass sums to the area).
+
+    Returns
+    -------
+    float
+        t, in squared mesh units.
+    """
     return 0.03 * float(basis.mass.sum())
 
 

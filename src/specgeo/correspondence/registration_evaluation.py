@@ -13,8 +13,31 @@ from .maps import PointMap
 
 def geodesic_distortion(source_mesh: Mesh, target_mesh: Mesh, T: PointMap, n_pairs: int = 300,
                         seed: int = 0) -> float:
-    """Seed 003 eq. 5.2.4: the mean over ``n_pairs`` random source vertex pairs of
-    ``|d_S(s₁, s₂) − d_T(T(s₁), T(s₂))| / d_S(s₁, s₂)`` with exact geodesics."""
+    """The geodesic distortion of a map (M. Zhong, *Harmonic Shape Analysis: From Fourier
+    to Wavelets*, eq. 5.2.4): the mean over ``n_pairs`` random source vertex pairs of
+    ``|d_S(s₁, s₂) − d_T(T(s₁), T(s₂))| / d_S(s₁, s₂)`` with exact geodesics.
+
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+        The two shapes (embedded manifold meshes, for exact geodesics).
+    T : PointMap
+        The map source → target.
+    n_pairs : int, default 300
+        Number of random source pairs.
+    seed : int, default 0
+        Seed of the pairs.
+
+    Returns
+    -------
+    float
+        The mean relative distortion (0 for an isometry).
+
+    Raises
+    ------
+    InputError
+        A map that does not fit the meshes.
+    """
     if T.n_source != source_mesh.n_vertices or T.n_target != target_mesh.n_vertices:
         raise InputError(f"{T} does not fit meshes of {source_mesh.n_vertices} and "
                          f"{target_mesh.n_vertices} vertices")
@@ -30,9 +53,28 @@ def geodesic_distortion(source_mesh: Mesh, target_mesh: Mesh, T: PointMap, n_pai
 
 
 def feature_error(source_mesh: Mesh, target_mesh: Mesh, pairs) -> np.ndarray:
-    """Seed 003 eq. 5.1.8 for matched features ``pairs`` (p, 2): for each pair i, with j the
-    other matched source feature geodesically nearest to i₁, ``|d(i₁, j₁) − d(i₂, j₂)| / ē``
-    (ē the source's mean edge length), exact geodesics."""
+    """The feature error of M. Zhong, *Harmonic Shape Analysis: From Fourier to Wavelets*,
+    eq. 5.1.8, for matched features ``pairs`` (p, 2): for each pair i, with j the other
+    matched source feature geodesically nearest to i₁, ``|d(i₁, j₁) − d(i₂, j₂)| / ē``
+    (ē the source's mean edge length), exact geodesics.
+
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+        The two shapes.
+    pairs : array_like of int, shape (p, 2)
+        ``(source vertex, target vertex)`` rows, p ≥ 2.
+
+    Returns
+    -------
+    numpy.ndarray, shape (p,)
+        The error per pair, in mean edge lengths.
+
+    Raises
+    ------
+    InputError
+        ``pairs`` not a (p, 2) array with p ≥ 2.
+    """
     p = np.asarray(pairs, np.int64)
     if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2:
         raise InputError("pairs must be a (p, 2) integer array with p ≥ 2")

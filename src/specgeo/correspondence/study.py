@@ -64,7 +64,27 @@ N_EIGENFUNCTION_ERRORS = 25
 
 def eigen_counts(n_max: int = 1000, fine: int = 25, per_decade: int = 10) -> np.ndarray:
     """The Ñ grid: every integer from 3 to ``fine``, then about ``per_decade`` log-spaced
-    values per decade up to ``n_max`` (always included)."""
+    values per decade up to ``n_max`` (always included).
+
+    Parameters
+    ----------
+    n_max : int, default 1000
+        The largest count, ≥ 3.
+    fine : int, default 25
+        Every integer from 3 up to this one is included.
+    per_decade : int, default 10
+        Log-spaced values per decade above ``fine``.
+
+    Returns
+    -------
+    numpy.ndarray of int, ascending
+        The grid.
+
+    Raises
+    ------
+    InputError
+        ``n_max`` not an integer ≥ 3.
+    """
     if int(n_max) != n_max or n_max < 3:
         raise InputError(f"the largest number of eigenfunctions must be an integer ≥ 3, "
                          f"got {n_max}")
@@ -77,7 +97,27 @@ def eigen_counts(n_max: int = 1000, fine: int = 25, per_decade: int = 10) -> np.
 
 
 def load_collection(folder) -> tuple[list[str], list]:
-    """The meshes of ``folder`` (files ending in .off/.obj/.ply/.stl, sorted by name)."""
+    """The meshes of ``folder`` (files ending in .off/.obj/.ply/.stl, sorted by name).
+
+    Parameters
+    ----------
+    folder : str or Path
+        A folder of at least two mesh files.
+
+    Returns
+    -------
+    names : list of str
+        The file stems.
+    meshes : list of Mesh
+        The meshes, in the same order.
+
+    Raises
+    ------
+    InputError
+        ``folder`` is not a folder or holds fewer than two meshes.
+    MeshFormatError
+        A file that cannot be read.
+    """
     folder = Path(folder)
     if not folder.is_dir():
         raise InputError(f"{folder} is not a folder")
@@ -143,7 +183,30 @@ def pair_scores(source, target, truth: PointMap, kind: str, k: int, samples, row
 
     The predicted targets are those of ``pipeline.match(source, target, method=kind, k=k)`` at
     the samples and the ranks those of ``evaluation.match_ranks``: both come from one row of
-    feature distances per sample (``rows`` a :class:`_GeodesicRows` of the target)."""
+    feature distances per sample (``rows`` a :class:`_GeodesicRows` of the target).
+
+    Parameters
+    ----------
+    source, target : Basis
+        The eigenbases of the two shapes.
+    truth : PointMap
+        The ground-truth map source → target.
+    kind : str
+        The descriptor, ``"hks"`` or ``"wks"``.
+    k : int
+        Eigenfunctions used.
+    samples : numpy.ndarray of int
+        The evaluated source vertices.
+    rows : _GeodesicRows
+        Geodesic distances on the target, normalized by √area.
+    n_descriptors : int, default 100
+        Descriptor dimensions.
+
+    Returns
+    -------
+    tuple
+        ``(hit rate at 0.25, CMC at 1 %, predicted targets, ranks)``.
+    """
     fs, ft, metric = descriptor_features(source, target, kind, k, n_descriptors)
     d = metric(fs[samples], ft)                                    # (n_samples, n_target)
     true = truth.indices[samples]

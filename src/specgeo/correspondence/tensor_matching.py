@@ -56,7 +56,24 @@ from .heat_registration import default_time
 def heat_kernel_distance(basis: Basis, points, t: float) -> tuple[np.ndarray, np.ndarray]:
     """``(d_t, ĥ_t)`` between ``points`` (P, P): the normalized kernel
     ``ĥ_t(x, y) = h_t(x, y) / √(h_t(x, x) h_t(y, y))`` (≤ 1 for the positive semi-definite
-    heat kernel, ≈ ``4πt h_t`` as t → 0) and ``d_t = √(−4t log ĥ_t)`` (module docstring)."""
+    heat kernel, ≈ ``4πt h_t`` as t → 0) and ``d_t = √(−4t log ĥ_t)`` (module docstring).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenbasis (truncated heat kernel).
+    points : array_like of int, shape (P,)
+        Vertex indices.
+    t : float
+        Heat time, > 0, in squared mesh units.
+
+    Returns
+    -------
+    d : numpy.ndarray, shape (P, P)
+        ``d_t``, in mesh units (≈ the geodesic distance, Varadhan), 0 on the diagonal.
+    h : numpy.ndarray, shape (P, P)
+        ``ĥ_t``, in [0, 1].
+    """
     p = np.asarray(points, np.int64)
     h = kernel_rows(basis, heat(float(t)), p)[:, p]
     h = 0.5 * (h + h.T)
@@ -85,7 +102,17 @@ def _angles(d: np.ndarray, tri: np.ndarray, h: np.ndarray, eps: float):
 @dataclass
 class TensorProblem:
     """The sparse third-order tensor: entries ``(a, b, c)`` over candidate matches
-    ``a = i₁·N₂ + i₂`` with values τ (eq. 5.1.5)."""
+    ``a = i₁·N₂ + i₂`` with values τ (eq. 5.1.5).
+
+    Attributes
+    ----------
+    entries : numpy.ndarray of int, shape (E, 3)
+        The flat match indices of each entry.
+    values : numpy.ndarray, shape (E,)
+        τ, the affinity of each entry.
+    shape : tuple of int
+        ``(N₁, N₂)``, the shape of an assignment X.
+    """
     entries: np.ndarray
     values: np.ndarray
     shape: tuple
@@ -113,7 +140,38 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
                  ) -> TensorProblem:
     """The heat kernel tensor from (N₁, N₁) and (N₂, N₂) feature distances ``d_t`` and
     normalized kernels (:func:`heat_kernel_distance`); ``candidates`` (N₁, N₂) bool
-    restricts the matches (default all)."""
+    restricts the matches (default all).
+
+    Parameters
+    ----------
+    source_distances, target_distances : numpy.ndarray, shapes (N₁, N₁) and (N₂, N₂)
+        Heat kernel distances ``d_t`` between the features.
+    source_kernel, target_kernel : numpy.ndarray, same shapes
+        Normalized heat kernels ``ĥ_t``.
+    candidates : array_like of bool, shape (N₁, N₂), optional
+        Allowed matches; default all.
+    n_triangles : int, optional
+        Random source triangles; default ``64·N₁``.
+    n_neighbors : int, default 8
+        Target triangles kept per source triangle (nearest in triangle angles).
+    eps : float, default 1e-3
+        Triangles with a normalized kernel below ``eps`` are discarded.
+    seed : int, default 0
+        Seed of the random triangles.
+    max_target_triangles : int, default 200000
+        Cap on the target triangles (a random subset beyond it).
+
+    Returns
+    -------
+    TensorProblem
+        The sparse affinity tensor.
+
+    Raises
+    ------
+    InputError
+        Fewer than 3 features per shape, ``candidates`` of the wrong shape, no valid
+        triangle, or no entry left by the candidate restriction.
+    """
     n1, n2 = len(source_distances), len(target_distances)
     if n1 < 3 or n2 < 3:
         raise InputError(f"tensor matching needs at least 3 features per shape, got {n1}, {n2}")
@@ -149,7 +207,31 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
 def power_iteration(tensor: TensorProblem, iterations: int = 100, tol: float = 1e-10,
                     init=None) -> tuple[np.ndarray, list[float]]:
     """Maximize ``score(X)`` over row-stochastic X by ``X ← X ∘ ∇score(X)`` with ℓ1 row
-    normalization (Baum–Eagon: the score never decreases).  Returns X and the scores."""
+    normalization (Baum–Eagon: the score never decreases).
+
+    Parameters
+    ----------
+    tensor : TensorProblem
+        The affinity tensor.
+    iterations : int, default 100
+        Maximum number of iterations.
+    tol : float, default 1e-10
+        Stop when no entry of X changes by more than ``tol``.
+    init : array_like, shape (N₁, N₂), optional
+        A non-negative start; default uniform.
+
+    Returns
+    -------
+    X : numpy.ndarray, shape (N₁, N₂)
+        The row-stochastic soft assignment.
+    scores : list of float
+        The score before the first and after each iteration.
+
+    Raises
+    ------
+    InputError
+        ``init`` of the wrong shape or negative.
+    """
     X = np.ones(tensor.shape) if init is None else np.array(init, dtype=np.float64)
     if X.shape != tensor.shape or (X < 0).any():
         raise InputError(f"init must be a non-negative {tensor.shape} array")
@@ -172,8 +254,17 @@ def power_iteration(tensor: TensorProblem, iterations: int = 100, tol: float = 1
 
 @dataclass
 class FeatureMatch:
-    """Matched features: ``pairs`` (p, 2) of (source vertex, target vertex), their soft
-    assignment values ``confidence`` (p,), and ``info`` (tensor sizes, hierarchy)."""
+    """Matched features (the result of :func:`match_features`).
+
+    Attributes
+    ----------
+    pairs : numpy.ndarray of int, shape (p, 2)
+        (source vertex, target vertex) rows.
+    confidence : numpy.ndarray, shape (p,)
+        Their soft assignment values.
+    info : dict
+        Time, tensor size, iterations, score, centres.
+    """
     pairs: np.ndarray
     confidence: np.ndarray
     info: dict = field(default_factory=dict)
@@ -181,7 +272,22 @@ class FeatureMatch:
 
 def local_extrema(mesh: Mesh, f, rings: int = 2) -> np.ndarray:
     """Vertices where ``f`` is strictly larger, or strictly smaller, than at every other
-    vertex of their ``rings``-ring neighbourhood."""
+    vertex of their ``rings``-ring neighbourhood.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh (its adjacency).
+    f : array_like, shape (n,)
+        A function on the vertices.
+    rings : int, default 2
+        Neighbourhood size.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The strict local maxima and minima.
+    """
     f = np.asarray(f, dtype=np.float64)
     A = (mesh.adjacency + sp.eye(mesh.n_vertices)).tocsr()
     R = A
@@ -200,7 +306,26 @@ def local_extrema(mesh: Mesh, f, rings: int = 2) -> np.ndarray:
 def hks_features(mesh: Mesh, basis: Basis, t: float | None = None, rings: int = 2,
                  count: int | None = None) -> np.ndarray:
     """Feature points: local maxima of ``HKS(·, t)`` over ``rings``-ring neighbourhoods (the
-    paper's HKS features), strongest first, at most ``count``."""
+    paper's HKS features), strongest first, at most ``count``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh.
+    basis : Basis
+        Its eigenbasis.
+    t : float, optional
+        The HKS time; default :func:`default_time` of the basis.
+    rings : int, default 2
+        Neighbourhood size of the maxima.
+    count : int, optional
+        Most features returned; default all.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The feature vertices, largest HKS first (maxima above the median HKS only).
+    """
     t = default_time(basis) if t is None else float(t)
     f = hks(basis, [t])[:, 0]
     ext = local_extrema(mesh, f, rings)
@@ -287,7 +412,7 @@ def match_features(source_basis: Basis, target_basis: Basis, source_features, ta
     spacing : float, default 0.15
         Minimum distance between centres, as a fraction of √area.
     n_neighbors : int, default 8
-        Target triangles kept per source triangle (nearest in heat-kernel distances).
+        Target triangles kept per source triangle (nearest in triangle angles).
     eps : float, default 1e-3
         Triangles whose normalized heat kernels between features fall below ``eps`` are
         discarded.
