@@ -56,7 +56,9 @@ def _exports():
     """{qualified name: object} of every public callable, first export wins."""
     found = {}
     for name in ("specgeo", "specgeo.filters", "specgeo.errors",
-                 *(f"specgeo.{s}" for s in SUBPACKAGES)):
+                 *(f"specgeo.{s}" for s in SUBPACKAGES),
+                 # modules whose names the subpackage does not re-export
+                 "specgeo.correspondence.registration", "specgeo.correspondence.study"):
         module = importlib.import_module(name)
         objs = [getattr(module, attr) for attr in getattr(module, "__all__", ())]
         # a submodule in __all__ (correspondence.evaluation, kernels.truncated) exports its own
@@ -123,6 +125,8 @@ def test_deprecated_aliases_map_banned_names_onto_parameters():
         ("specgeo.correspondence.fmap.FunctionalMapEnergy", "k_source"): "k",
         ("specgeo.correspondence.study.run_study", "n_eig"): "k",
         ("specgeo.correspondence.tensor_matching.match_features", "n_neighbours"): "n_neighbors",
+        ("specgeo.correspondence.tensor_matching.build_tensor", "n_neighbours"): "n_neighbors",
+        ("specgeo.correspondence.study.pair_scores", "n_eig"): "k",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "dims"): "k_search",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "refine_k"): "k_refine",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "random_state"): "seed",
@@ -145,29 +149,6 @@ def test_deprecated_aliases_map_banned_names_onto_parameters():
         ("specgeo.viz.compare.render_map_transfer", "target"): "target_mesh",
     }
     assert expected.items() <= aliases.items()
-
-
-def test_no_banned_names_in_the_modules_the_walk_skips():
-    """``correspondence.registration`` and ``correspondence.study`` export names that the
-    subpackage does not re-export (``build_tensor``, ``pair_scores``, …): their signatures
-    follow §1 too, with the old spellings kept as aliases, and they document their
-    parameters."""
-    for module in ("specgeo.correspondence.registration", "specgeo.correspondence.study"):
-        mod = importlib.import_module(module)
-        for attr in mod.__all__:
-            obj = getattr(mod, attr)
-            sig = _signature(obj)
-            if sig is None:
-                continue
-            assert not set(sig.parameters) & BANNED.keys(), (module, attr)
-            if callable(obj) and not _pending(obj.__module__):
-                assert re.search(r"^(Attributes|Parameters)\n-{10}", inspect.getdoc(obj) or "",
-                                 re.M), f"{module}.{attr}: no numpydoc Parameters section"
-    from specgeo.correspondence.study import pair_scores
-    from specgeo.correspondence.tensor_matching import build_tensor
-
-    assert build_tensor.__deprecated_aliases__ == {"n_neighbours": "n_neighbors"}
-    assert pair_scores.__deprecated_aliases__ == {"n_eig": "k"}
 
 
 def test_upper_layer_options_are_keyword_only():

@@ -10,6 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from .._deprecation import deprecated_signature
 from ..errors import IndexRangeError, InputError, MeshError
 from ..mesh.core import Mesh
 
@@ -34,7 +35,8 @@ def edge_graph(mesh: Mesh) -> sp.csr_matrix:
     return (g + g.T).tocsr()
 
 
-def farthest_points(mesh: Mesh, count: int, seeds=None) -> np.ndarray:
+@deprecated_signature(keyword_only=("seeds",))
+def farthest_points(mesh: Mesh, count: int, *, seeds=None) -> np.ndarray:
     """``count`` vertices by geodesic (edge-graph) farthest-point sampling: the ``seeds``
     (default vertex 0) first, then repeatedly the vertex farthest from those chosen.  Any
     prefix of the result is itself a farthest-point sample (nested levels).
@@ -115,6 +117,6 @@ def _hierarchy(mesh: Mesh, levels: int, ratio: float, seeds) -> list[_Level]:
     n = mesh.n_vertices
     sizes = [n] + [max(len(np.unique(seeds)) + 1, int(round(n / ratio ** l)))
                    for l in range(1, levels)]
-    order = farthest_points(mesh, sizes[1], seeds) if levels > 1 else np.arange(n)
+    order = farthest_points(mesh, sizes[1], seeds=seeds) if levels > 1 else np.arange(n)
     return [_Level.build(mesh, g, np.arange(n) if l == 0 else order[:sizes[l]])
             for l in range(levels)]

@@ -6,13 +6,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..distances.exact import exact_geodesic, geodesic_matrix
+from .._deprecation import deprecated_signature
 from ..errors import InputError
 from ..mesh.core import Mesh
 from .maps import PointMap
 
 
+@deprecated_signature(keyword_only=("seed",))
 def geodesic_distortion(source_mesh: Mesh, target_mesh: Mesh, T: PointMap, n_pairs: int = 300,
-                        seed: int = 0) -> float:
+                        *, seed: int = 0) -> float:
     """The geodesic distortion of a map (M. Zhong, *Harmonic Shape Analysis: From Fourier
     to Wavelets*, eq. 5.2.4): the mean over ``n_pairs`` random source vertex pairs of
     ``|d_S(s₁, s₂) − d_T(T(s₁), T(s₂))| / d_S(s₁, s₂)`` with exact geodesics.

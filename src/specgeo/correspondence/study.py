@@ -62,7 +62,8 @@ DESCRIPTORS = ("hks", "wks")
 N_EIGENFUNCTION_ERRORS = 25
 
 
-def eigen_counts(n_max: int = 1000, fine: int = 25, per_decade: int = 10) -> np.ndarray:
+@deprecated_signature(keyword_only=("fine", "per_decade"))
+def eigen_counts(n_max: int = 1000, *, fine: int = 25, per_decade: int = 10) -> np.ndarray:
     """The Ñ grid: every integer from 3 to ``fine``, then about ``per_decade`` log-spaced
     values per decade up to ``n_max`` (always included).
 

@@ -204,7 +204,8 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
     return TensorProblem(entries, np.exp(-d ** 2 / sigma), (n1, n2))
 
 
-def power_iteration(tensor: TensorProblem, iterations: int = 100, tol: float = 1e-10,
+@deprecated_signature(keyword_only=("iterations", "tol", "init"))
+def power_iteration(tensor: TensorProblem, *, iterations: int = 100, tol: float = 1e-10,
                     init=None) -> tuple[np.ndarray, list[float]]:
     """Maximize ``score(X)`` over row-stochastic X by ``X ← X ∘ ∇score(X)`` with ℓ1 row
     normalization (Baum–Eagon: the score never decreases).
@@ -270,7 +271,8 @@ class FeatureMatch:
     info: dict = field(default_factory=dict)
 
 
-def local_extrema(mesh: Mesh, f, rings: int = 2) -> np.ndarray:
+@deprecated_signature(keyword_only=("rings",))
+def local_extrema(mesh: Mesh, f, *, rings: int = 2) -> np.ndarray:
     """Vertices where ``f`` is strictly larger, or strictly smaller, than at every other
     vertex of their ``rings``-ring neighbourhood.
 
@@ -303,7 +305,8 @@ def local_extrema(mesh: Mesh, f, rings: int = 2) -> np.ndarray:
     return np.flatnonzero((f > hi) | (f < lo))
 
 
-def hks_features(mesh: Mesh, basis: Basis, t: float | None = None, rings: int = 2,
+@deprecated_signature(keyword_only=("rings", "count"))
+def hks_features(mesh: Mesh, basis: Basis, t: float | None = None, *, rings: int = 2,
                  count: int | None = None) -> np.ndarray:
     """Feature points: local maxima of ``HKS(·, t)`` over ``rings``-ring neighbourhoods (the
     paper's HKS features), strongest first, at most ``count``.
@@ -328,7 +331,7 @@ def hks_features(mesh: Mesh, basis: Basis, t: float | None = None, rings: int = 
     """
     t = default_time(basis) if t is None else float(t)
     f = hks(basis, [t])[:, 0]
-    ext = local_extrema(mesh, f, rings)
+    ext = local_extrema(mesh, f, rings=rings)
     ext = ext[f[ext] > np.median(f)]                                # maxima, not minima
     return ext[np.argsort(-f[ext])][:count]
 
@@ -346,8 +349,8 @@ def _centres(mesh: Mesh, basis: Basis, radius: float) -> np.ndarray:
     if basis.k < z + 2:
         raise SpectrumError("the hierarchy needs two non-constant eigenfunctions")
     phi = basis.eigenvectors
-    cand = np.concatenate([local_extrema(mesh, phi[:, z], 2),
-                           local_extrema(mesh, phi[:, z + 1], 2)])
+    cand = np.concatenate([local_extrema(mesh, phi[:, z], rings=2),
+                           local_extrema(mesh, phi[:, z + 1], rings=2)])
     mag = np.maximum(np.abs(phi[cand, z]) / np.abs(phi[:, z]).max(),
                      np.abs(phi[cand, z + 1]) / np.abs(phi[:, z + 1]).max())
     g = edge_graph(mesh)
@@ -370,7 +373,7 @@ def _upper_level(source_basis, target_basis, cs, ct, fs, ft, t, options, iterati
         up = build_tensor(dcs, dct, hcs, hct, **options)
     except ValueError:
         return None
-    Xc, _ = power_iteration(up, iterations)
+    Xc, _ = power_iteration(up, iterations=iterations)
     ok = Xc >= 0.8 * Xc.max(axis=1, keepdims=True)
     ok[Xc.max(axis=1) == 0] = True                         # a centre in no triangle
     cl_s = np.argmax(kernel_rows(source_basis, heat(t), cs)[:, fs], axis=0)
@@ -462,7 +465,7 @@ def match_features(source_basis: Basis, target_basis: Basis, source_features, ta
                     candidates=None if allowed is None else int(allowed.sum()))
     tensor = build_tensor(ds, dt, hs, ht, candidates=allowed, n_neighbors=n_neighbors,
                           eps=eps, seed=seed)
-    X, history = power_iteration(tensor, iterations,
+    X, history = power_iteration(tensor, iterations=iterations,
                                  init=None if allowed is None else allowed.astype(float))
     rows, cols, conf = _assign(X, min_confidence)
     info.update(entries=len(tensor.values), iterations=len(history) - 1, score=history[-1])
