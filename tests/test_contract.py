@@ -50,25 +50,15 @@ BANNED_EXCEPTIONS = {
 POSITIONAL_DEFAULTS = {"k", "t", "bits", "path", "basis", "energies", "coefficients", "values",
                        "fields", "queries", "csv_path", "traces2", "labels", "weights", "bands",
                        "metric", "boundary", "targets", "samples", "thresholds", "fractions"}
-#: upper-layer callables whose options are still positional: the files another refactor
-#: (issue 15 items 2–3) is splitting; to be made keyword-only there
-KEYWORD_ONLY_PENDING = {
-    "specgeo.retrieval.collection.build_index", "specgeo.retrieval.collection.query",
-    "specgeo.retrieval.collection.retrieve",
-    "specgeo.processing.filtering.filter_coordinates",
-    "specgeo.processing.smoothing.implicit_smoothing",
-    "specgeo.processing.smoothing.laplacian_smoothing",
-    "specgeo.processing.smoothing.taubin_smoothing",
-    "specgeo.inverse.isospectral.planar_deformation_basis",
-    "specgeo.inverse.isospectral.surface_deformation_basis",
-}
 
 
 def _exports():
     """{qualified name: object} of every public callable, first export wins."""
     found = {}
     for name in ("specgeo", "specgeo.filters", "specgeo.errors",
-                 *(f"specgeo.{s}" for s in SUBPACKAGES)):
+                 *(f"specgeo.{s}" for s in SUBPACKAGES),
+                 # modules whose names the subpackage does not re-export
+                 "specgeo.correspondence.registration", "specgeo.correspondence.study"):
         module = importlib.import_module(name)
         objs = [getattr(module, attr) for attr in getattr(module, "__all__", ())]
         # a submodule in __all__ (correspondence.evaluation, kernels.truncated) exports its own
@@ -135,6 +125,8 @@ def test_deprecated_aliases_map_banned_names_onto_parameters():
         ("specgeo.correspondence.fmap.FunctionalMapEnergy", "k_source"): "k",
         ("specgeo.correspondence.study.run_study", "n_eig"): "k",
         ("specgeo.correspondence.tensor_matching.match_features", "n_neighbours"): "n_neighbors",
+        ("specgeo.correspondence.tensor_matching.build_tensor", "n_neighbours"): "n_neighbors",
+        ("specgeo.correspondence.study.pair_scores", "n_eig"): "k",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "dims"): "k_search",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "refine_k"): "k_refine",
         ("specgeo.processing.symmetry.intrinsic_symmetry", "random_state"): "seed",
@@ -164,7 +156,7 @@ def test_upper_layer_options_are_keyword_only():
     §5) may be positional; result dataclasses are exempt (their fields are the data)."""
     bad = []
     for name, obj, sig in _functions():
-        if name.split(".")[1] not in UPPER or name in KEYWORD_ONLY_PENDING:
+        if name.split(".")[1] not in UPPER:
             continue
         if inspect.isclass(obj) and dataclasses.is_dataclass(obj):
             continue
@@ -173,8 +165,6 @@ def test_upper_layer_options_are_keyword_only():
                 and p.name not in POSITIONAL_DEFAULTS
                 and not re.fullmatch(r"(k|n)_\w+", p.name)]
     assert not bad, "positional options:\n" + "\n".join(bad)
-    for name in KEYWORD_ONLY_PENDING:            # the allow-list only shrinks
-        assert name in EXPORTS, f"{name} is gone: remove it from KEYWORD_ONLY_PENDING"
 
 
 def test_mass_is_a_kind_string_wherever_it_is_an_option():
@@ -205,6 +195,14 @@ def test_old_spellings_still_work_and_warn():
         by_position = hks(basis, t, 100, True)           # n_times, scaled used to be positional
     np.testing.assert_array_equal(by_position, hks(basis, t, scaled=True))
 
+    from specgeo.processing import laplacian_smoothing
+
+    sphere = icosphere(1)
+    with pytest.warns(DeprecationWarning, match="alpha, iterations by position"):
+        old_smooth = laplacian_smoothing(sphere, 0.3, 2)
+    np.testing.assert_array_equal(old_smooth.vertices,
+                                  laplacian_smoothing(sphere, alpha=0.3, iterations=2).vertices)
+
 
 def test_the_deprecation_helper():
     @deprecated_signature(renamed={"old": "new"}, keyword_only=("b", "c"))
@@ -231,16 +229,11 @@ def test_the_deprecation_helper():
 
 # ------------------------------------------------------------------ docstrings
 #: modules (or packages) whose public callables lack a numpydoc ``Parameters`` section (an
-#: ``Attributes`` section for result dataclasses and named tuples): the full pass is pending (issue 15 item
-#: 5; correspondence.partial belongs to another helper's branch); the list only shrinks
+#: ``Attributes`` section for result dataclasses and named tuples): the files other helpers'
+#: branches are editing (issue 15 item 5); the list only shrinks
 NUMPYDOC_PENDING = {
-    "specgeo", "specgeo.errors", "specgeo.filters", "specgeo.mesh", "specgeo.operators",
-    "specgeo.spectrum", "specgeo.kernels", "specgeo.distances", "specgeo.wavelets",
-    "specgeo.datasets",
-    "specgeo.correspondence.heat_registration", "specgeo.correspondence.tensor_matching",
+    "specgeo.mesh.intrinsic", "specgeo.distances.heat_geodesic",
     "specgeo.correspondence.partial",
-    "specgeo.retrieval.collection", "specgeo.processing.filtering",
-    "specgeo.processing.smoothing", "specgeo.inverse.isospectral",
 }
 
 
@@ -277,16 +270,9 @@ def test_numpydoc_parameters_where_done():
 
 
 # ------------------------------------------------------------------ errors
-#: bare ``raise ValueError(`` left in the upper layers: files another refactor owns
-#: (issue 15 items 2–3) or another helper is editing; the counts may only go down
-BARE_VALUE_ERRORS = {
-    "correspondence/study.py": 10,
-    "correspondence/geodesic_sampling.py": 3, "correspondence/heat_registration.py": 10,
-    "correspondence/registration_evaluation.py": 2, "correspondence/tensor_matching.py": 10,
-    "inverse/isospectral.py": 12, "processing/filtering.py": 4, "processing/smoothing.py": 12,
-    "retrieval/collection.py": 6, "retrieval/index_files.py": 1, "retrieval/methods.py": 1,
-    "retrieval/records.py": 2,
-}
+#: bare ``raise ValueError(`` left in the upper layers (file: count); none is left, and a
+#: new one fails this test
+BARE_VALUE_ERRORS: dict[str, int] = {}
 
 
 def test_upper_layers_raise_typed_errors():
@@ -322,6 +308,16 @@ def test_typed_errors_from_the_upper_layers():
         pairwise(np.ones((2, 3)), np.ones((2, 2)))
     with pytest.raises(errors.InputError):
         map_indices(np.array([0, 5]), 2, 3)
+
+    from specgeo.correspondence.geodesic_sampling import farthest_points
+    from specgeo.datasets import icosphere
+    from specgeo.processing import laplacian_smoothing
+
+    sphere = icosphere(1)
+    with pytest.raises(errors.IndexRangeError):
+        farthest_points(sphere, 3, seeds=[sphere.n_vertices])
+    with pytest.raises(errors.InputError, match="alpha"):
+        laplacian_smoothing(sphere, alpha=2.0)
 
 
 # ------------------------------------------------------------------ CLI

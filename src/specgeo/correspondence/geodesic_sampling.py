@@ -10,11 +10,24 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from .._deprecation import deprecated_signature
+from ..errors import IndexRangeError, InputError, MeshError
 from ..mesh.core import Mesh
 
 
 def edge_graph(mesh: Mesh) -> sp.csr_matrix:
-    """The (n, n) symmetric edge graph weighted by edge lengths."""
+    """The (n, n) symmetric edge graph weighted by edge lengths.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        ``G_ij = ‖x_i − x_j‖`` for every edge ij (Dijkstra on it gives edge geodesics).
+    """
     e = mesh.edges
     w = np.linalg.norm(mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]], axis=1)
     n = mesh.n_vertices
@@ -22,23 +35,48 @@ def edge_graph(mesh: Mesh) -> sp.csr_matrix:
     return (g + g.T).tocsr()
 
 
-def farthest_points(mesh: Mesh, count: int, seeds=None) -> np.ndarray:
+@deprecated_signature(keyword_only=("seeds",))
+def farthest_points(mesh: Mesh, count: int, *, seeds=None) -> np.ndarray:
     """``count`` vertices by geodesic (edge-graph) farthest-point sampling: the ``seeds``
     (default vertex 0) first, then repeatedly the vertex farthest from those chosen.  Any
-    prefix of the result is itself a farthest-point sample (nested levels)."""
+    prefix of the result is itself a farthest-point sample (nested levels).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        An embedded triangle mesh.
+    count : int
+        Number of samples, in [number of seeds, n].
+    seeds : int or array_like of int, optional
+        The first samples (deduplicated); default vertex 0.
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (count,)
+        The sampled vertices, seeds first.
+
+    Raises
+    ------
+    InputError
+        ``count`` out of range.
+    IndexRangeError
+        A seed out of range.
+    MeshError
+        The mesh is disconnected and a component has no seed.
+    """
     n = mesh.n_vertices
     seeds = np.unique(np.atleast_1d(0 if seeds is None else np.asarray(seeds, np.int64)))
     if not 1 <= count <= n or len(seeds) > count:
-        raise ValueError(f"count must be in [{len(seeds)}, {n}], got {count}")
+        raise InputError(f"count must be in [{len(seeds)}, {n}], got {count}")
     if seeds.min() < 0 or seeds.max() >= n:
-        raise ValueError(f"seed vertex out of range [0, {n})")
+        raise IndexRangeError(f"seed vertex out of range [0, {n})")
     g = edge_graph(mesh)
     dist = dijkstra(g, indices=seeds, min_only=True)
     out = list(seeds)
     while len(out) < count:
         v = int(np.argmax(dist))
         if not np.isfinite(dist[v]):
-            raise ValueError("the mesh is disconnected: seed every component")
+            raise MeshError("the mesh is disconnected: seed every component")
         out.append(v)
         dist = np.minimum(dist, dijkstra(g, indices=v, limit=dist[v]))
     return np.array(out, dtype=np.int64)
@@ -79,6 +117,6 @@ def _hierarchy(mesh: Mesh, levels: int, ratio: float, seeds) -> list[_Level]:
     n = mesh.n_vertices
     sizes = [n] + [max(len(np.unique(seeds)) + 1, int(round(n / ratio ** l)))
                    for l in range(1, levels)]
-    order = farthest_points(mesh, sizes[1], seeds) if levels > 1 else np.arange(n)
+    order = farthest_points(mesh, sizes[1], seeds=seeds) if levels > 1 else np.arange(n)
     return [_Level.build(mesh, g, np.arange(n) if l == 0 else order[:sizes[l]])
             for l in range(levels)]

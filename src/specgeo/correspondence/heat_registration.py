@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from ..errors import IndexRangeError, InputError, MeshError
 from ..filters import heat
 from ..kernels.truncated import diagonal, kernel_rows
 from ..mesh.core import Mesh
@@ -49,7 +50,19 @@ from .maps import PointMap
 class Registration:
     """The result of :func:`register`: the point map **source → target**, the final feature
     pairs (p, 2) (source vertex, target vertex), each source vertex's match score
-    ``exp(−‖HKC_S(x) − HKC_T(T(x))‖²)`` (eq. 5.2.3), and per-level information."""
+    ``exp(−‖HKC_S(x) − HKC_T(T(x))‖²)`` (eq. 5.2.3), and per-level information.
+
+    Attributes
+    ----------
+    pointmap : PointMap
+        The dense map source → target.
+    features : numpy.ndarray of int, shape (p, 2)
+        The final feature pairs (the given ones and those added by feature expansion).
+    scores : numpy.ndarray, shape (n_source,)
+        Each source vertex's match score, in (0, 1].
+    levels : list of dict
+        Per level: ``level``, ``samples``, ``features``, ``seconds``.
+    """
     pointmap: PointMap
     features: np.ndarray
     scores: np.ndarray
@@ -60,7 +73,24 @@ def heat_kernel_coordinates_distance(basis: Basis, anchors, t: float):
     """Heat kernel coordinates in distance form, ``√(−4t log ĥ_t(x, c_i))`` (n, z) with the
     normalized kernel ĥ of :func:`heat_kernel_distance`, and the raw magnitudes
     ``‖HKC(x)‖`` (n,) that order the propagation (full heat kernel, constant mode
-    included; values a truncated kernel leaves at zero or below saturate the coordinate)."""
+    included; values a truncated kernel leaves at zero or below saturate the coordinate).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenbasis.
+    anchors : array_like of int, shape (z,)
+        The feature vertices c_i.
+    t : float
+        Heat time, > 0.
+
+    Returns
+    -------
+    coordinates : numpy.ndarray, shape (n, z)
+        ``√(−4t log ĥ_t(x, c_i))``, in mesh units.
+    magnitudes : numpy.ndarray, shape (n,)
+        ``‖HKC(x)‖`` of the raw kernel values.
+    """
     a = np.asarray(anchors, np.int64)
     rows = kernel_rows(basis, heat(float(t)), a)                         # (z, n)
     diag = np.sqrt(diagonal(basis, heat(float(t))))
@@ -71,20 +101,31 @@ def heat_kernel_coordinates_distance(basis: Basis, anchors, t: float):
 def default_time(basis: Basis) -> float:
     """``t = 0.03 · area``: a diffusion length ``√(4t) ≈ 0.35 √area``, far enough for every
     vertex to feel several features, short enough for the coordinates not to saturate at
-    the uniform ``1/area`` (measured best on the tube figures, 0.3 for area 9.2)."""
+    the uniform ``1/area`` (measured best on the tube figures, 0.3 for area 9.2).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenbasis (its mass sums to the area).
+
+    Returns
+    -------
+    float
+        t, in squared mesh units.
+    """
     return 0.03 * float(basis.mass.sum())
 
 
 def _check_features(pairs, ns: int, nt: int) -> np.ndarray:
     p = np.asarray(pairs)
     if p.ndim != 2 or p.shape[1] != 2 or p.dtype.kind not in "iu" or len(p) < 1:
-        raise ValueError("feature pairs must be a (p, 2) integer array of (source, target) "
+        raise InputError("feature pairs must be a (p, 2) integer array of (source, target) "
                          "vertices")
     for col, n, name in ((0, ns, "source"), (1, nt, "target")):
         if p[:, col].min() < 0 or p[:, col].max() >= n:
-            raise ValueError(f"a {name} feature is out of range [0, {n})")
+            raise IndexRangeError(f"a {name} feature is out of range [0, {n})")
     if len(np.unique(p[:, 0])) != len(p):
-        raise ValueError("a source vertex appears in two feature pairs")
+        raise InputError("a source vertex appears in two feature pairs")
     return p.astype(np.int64)
 
 
@@ -132,32 +173,71 @@ def register(source_mesh: Mesh, source_basis: Basis, target_mesh: Mesh, target_b
              spacing: float = 0.15, min_score_quantile: float = 0.5) -> Registration:
     """Dense registration **source → target** from a few feature pairs (module docstring).
 
-    ``features``: (p, 2) integer array of (source vertex, target vertex), p ≥ 1 (a few
-    well-spread pairs; at least 3 to tell the sides of a shape apart).  ``levels = 1`` is the
-    single-level method [31]; ``levels > 1`` the hierarchy of [Zhong] §5.2 with ``ratio``
-    (the paper's d) between level sizes.  ``t`` is the heat time (default
-    :func:`default_time` of the source basis); ``spacing`` the minimum edge-geodesic
-    distance between features, as a fraction of √area(source); ``min_score_quantile`` the
-    quantile of the level's scores a match must exceed to become a feature."""
+    Every vertex is matched by heat kernel coordinates ``HKC(x) = (h_t(x, c_i))_i`` in the
+    distance form ``√(−4t log ĥ_t)``, propagated from the features through the 1-ring
+    graph, coarse to fine when ``levels > 1`` (M. Zhong, *Harmonic Shape Analysis: From
+    Fourier to Wavelets*, §5.2, eq. 5.2.1–5.2.3).
+
+    Parameters
+    ----------
+    source_mesh, target_mesh : Mesh
+        The two shapes; each one connected component without unreferenced vertices.
+    source_basis, target_basis : Basis
+        Their eigenbases (``n`` equal to the mesh's vertex count); the heat kernel is the
+        truncated expansion ``Σ_i e^{−tλ_i} φ_i(x) φ_i(y)``.
+    features : array_like of int, shape (p, 2)
+        ``(source vertex, target vertex)`` pairs, p ≥ 1, each source vertex once (a few
+        well-spread pairs; at least 3 to tell the sides of a shape apart).
+    levels : int, default 3
+        Number of hierarchy levels; 1 is the single-level method.
+    ratio : float, default 4.0
+        Size ratio ``n_l / n_{l+1}`` between consecutive levels (the paper's d), > 1.
+    t : float, optional
+        Heat time, > 0, in squared mesh units; default :func:`default_time` of the source
+        basis (``0.03 · area``).
+    spacing : float, default 0.15
+        Minimum edge-geodesic distance between features, as a fraction of √area(source).
+    min_score_quantile : float, default 0.5
+        In [0, 1): the quantile of a level's scores ``exp(−‖ΔHKC‖²)`` a match must exceed
+        to become a feature of the next level.
+
+    Returns
+    -------
+    Registration
+        The point map source → target, the final feature pairs, the per-vertex scores and
+        per-level information.
+
+    Raises
+    ------
+    TypeError
+        A mesh or basis of the wrong type.
+    InputError
+        Vertex counts of mesh and basis differ, or an option is out of range.
+    IndexRangeError
+        A feature vertex out of range.
+    MeshError
+        A mesh with several components or unreferenced vertices, or a level graph the
+        propagation cannot cover.
+    """
     for m, b, name in ((source_mesh, source_basis, "source"),
                        (target_mesh, target_basis, "target")):
         if not isinstance(m, Mesh) or not isinstance(b, Basis):
             raise TypeError(f"{name}: expected a Mesh and a Basis")
         if m.n_vertices != b.n:
-            raise ValueError(f"the {name} mesh has {m.n_vertices} vertices, its basis {b.n}")
+            raise InputError(f"the {name} mesh has {m.n_vertices} vertices, its basis {b.n}")
         if m.n_components != 1 or not m.referenced.all():
-            raise ValueError(f"the {name} mesh must be one connected component without "
-                             "unreferenced vertices")
+            raise MeshError(f"the {name} mesh must be one connected component without "
+                            "unreferenced vertices")
     if int(levels) != levels or levels < 1:
-        raise ValueError(f"levels must be a positive integer, got {levels}")
+        raise InputError(f"levels must be a positive integer, got {levels}")
     if not ratio > 1:
-        raise ValueError(f"ratio must exceed 1, got {ratio}")
+        raise InputError(f"ratio must exceed 1, got {ratio}")
     if not (spacing > 0 and 0 <= min_score_quantile < 1):
-        raise ValueError("spacing must be positive and min_score_quantile in [0, 1)")
+        raise InputError("spacing must be positive and min_score_quantile in [0, 1)")
     feats = _check_features(features, source_mesh.n_vertices, target_mesh.n_vertices)
     t = default_time(source_basis) if t is None else float(t)
     if not t > 0:
-        raise ValueError(f"t must be positive, got {t}")
+        raise InputError(f"t must be positive, got {t}")
     ns = source_mesh.n_vertices
     hier_s = _hierarchy(source_mesh, levels, ratio, feats[:, 0])
     hier_t = _hierarchy(target_mesh, levels, ratio, feats[:, 1])
@@ -173,8 +253,8 @@ def register(source_mesh: Mesh, source_basis: Basis, target_mesh: Mesh, target_b
         match = _propagate(hs, ht, magnitude, seeds, hier_s[lvl], hier_t[lvl], ns)
         done = hier_s[lvl].samples
         if (match[done] < 0).any():
-            raise ValueError("registration did not reach every vertex (disconnected level "
-                             "graph)")
+            raise MeshError("registration did not reach every vertex (disconnected level "
+                            "graph)")
         score = np.zeros(ns)
         score[done] = np.exp(-((hs[done] - ht[match[done]]) ** 2).sum(axis=1))
         info.append({"level": lvl, "samples": len(done), "features": len(feats),

@@ -47,6 +47,7 @@ import numpy as np
 from .._deprecation import deprecated_signature
 from ..distances.exact import exact_geodesic
 from ..distances.heat_geodesic import HeatGeodesicSolver
+from ..errors import InputError
 from ..io_safety import atomic_path, atomic_write
 from ..mesh import read_mesh
 from ..operators import cotan_laplacian
@@ -61,11 +62,32 @@ DESCRIPTORS = ("hks", "wks")
 N_EIGENFUNCTION_ERRORS = 25
 
 
-def eigen_counts(n_max: int = 1000, fine: int = 25, per_decade: int = 10) -> np.ndarray:
+@deprecated_signature(keyword_only=("fine", "per_decade"))
+def eigen_counts(n_max: int = 1000, *, fine: int = 25, per_decade: int = 10) -> np.ndarray:
     """The Ñ grid: every integer from 3 to ``fine``, then about ``per_decade`` log-spaced
-    values per decade up to ``n_max`` (always included)."""
+    values per decade up to ``n_max`` (always included).
+
+    Parameters
+    ----------
+    n_max : int, default 1000
+        The largest count, ≥ 3.
+    fine : int, default 25
+        Every integer from 3 up to this one is included.
+    per_decade : int, default 10
+        Log-spaced values per decade above ``fine``.
+
+    Returns
+    -------
+    numpy.ndarray of int, ascending
+        The grid.
+
+    Raises
+    ------
+    InputError
+        ``n_max`` not an integer ≥ 3.
+    """
     if int(n_max) != n_max or n_max < 3:
-        raise ValueError(f"the largest number of eigenfunctions must be an integer ≥ 3, "
+        raise InputError(f"the largest number of eigenfunctions must be an integer ≥ 3, "
                          f"got {n_max}")
     small = np.arange(3, min(fine, n_max) + 1)
     if n_max <= fine:
@@ -76,13 +98,33 @@ def eigen_counts(n_max: int = 1000, fine: int = 25, per_decade: int = 10) -> np.
 
 
 def load_collection(folder) -> tuple[list[str], list]:
-    """The meshes of ``folder`` (files ending in .off/.obj/.ply/.stl, sorted by name)."""
+    """The meshes of ``folder`` (files ending in .off/.obj/.ply/.stl, sorted by name).
+
+    Parameters
+    ----------
+    folder : str or Path
+        A folder of at least two mesh files.
+
+    Returns
+    -------
+    names : list of str
+        The file stems.
+    meshes : list of Mesh
+        The meshes, in the same order.
+
+    Raises
+    ------
+    InputError
+        ``folder`` is not a folder or holds fewer than two meshes.
+    MeshFormatError
+        A file that cannot be read.
+    """
     folder = Path(folder)
     if not folder.is_dir():
-        raise ValueError(f"{folder} is not a folder")
+        raise InputError(f"{folder} is not a folder")
     files = sorted(p for p in folder.iterdir() if p.suffix.lower() in MESH_SUFFIXES)
     if len(files) < 2:
-        raise ValueError(f"{folder} holds {len(files)} mesh file(s); the study needs at least 2")
+        raise InputError(f"{folder} holds {len(files)} mesh file(s); the study needs at least 2")
     return [p.stem for p in files], [read_mesh(p) for p in files]
 
 
@@ -96,13 +138,13 @@ def _truths(gt, names, meshes) -> dict:
                 continue
             if gt == "identity":
                 if ma.n_vertices != mb.n_vertices:
-                    raise ValueError(f"gt='identity' needs equal vertex counts: {a} has "
+                    raise InputError(f"gt='identity' needs equal vertex counts: {a} has "
                                      f"{ma.n_vertices}, {b} has {mb.n_vertices}")
                 out[i, j] = PointMap.identity(ma.n_vertices)
             else:
                 path = Path(gt) / f"{a}__{b}.txt"
                 if not path.is_file():
-                    raise ValueError(f"ground truth {path} is missing (gt is 'identity' or a "
+                    raise InputError(f"ground truth {path} is missing (gt is 'identity' or a "
                                      "folder of <source>__<target>.txt map files)")
                 out[i, j] = PointMap.load(path, ma.n_vertices, mb.n_vertices)
     return out
@@ -119,7 +161,7 @@ class _GeodesicRows:
         elif method == "exact":
             self.solve = lambda s: exact_geodesic(mesh, [s])
         else:
-            raise ValueError(f"geodesic must be 'heat' or 'exact', got {method!r}")
+            raise InputError(f"geodesic must be 'heat' or 'exact', got {method!r}")
         self.scale = 1.0 / np.sqrt(mesh.face_areas.sum())
 
     def prefetch(self, vertices) -> None:
@@ -134,15 +176,39 @@ class _GeodesicRows:
         return np.array([self.rows[int(s)][p] for s, p in zip(truth_vertices, predicted)])
 
 
-def pair_scores(source, target, truth: PointMap, kind: str, n_eig: int, samples, rows,
+@deprecated_signature(renamed={"n_eig": "k"})
+def pair_scores(source, target, truth: PointMap, kind: str, k: int, samples, rows,
                 n_descriptors: int = 100) -> tuple[float, float, np.ndarray, np.ndarray]:
     """``(hit rate at 0.25, CMC at 1 %, predicted targets, ranks)`` of the [Study] matching
-    by ``kind`` with ``n_eig`` eigenfunctions, at the source vertices ``samples``.
+    by ``kind`` with ``k`` eigenfunctions, at the source vertices ``samples``.
 
-    The predicted targets are those of ``pipeline.match(source, target, method=kind, k=n_eig)`` at
+    The predicted targets are those of ``pipeline.match(source, target, method=kind, k=k)`` at
     the samples and the ranks those of ``evaluation.match_ranks``: both come from one row of
-    feature distances per sample (``rows`` a :class:`_GeodesicRows` of the target)."""
-    fs, ft, metric = descriptor_features(source, target, kind, n_eig, n_descriptors)
+    feature distances per sample (``rows`` a :class:`_GeodesicRows` of the target).
+
+    Parameters
+    ----------
+    source, target : Basis
+        The eigenbases of the two shapes.
+    truth : PointMap
+        The ground-truth map source → target.
+    kind : str
+        The descriptor, ``"hks"`` or ``"wks"``.
+    k : int
+        Eigenfunctions used.
+    samples : numpy.ndarray of int
+        The evaluated source vertices.
+    rows : _GeodesicRows
+        Geodesic distances on the target, normalized by √area.
+    n_descriptors : int, default 100
+        Descriptor dimensions.
+
+    Returns
+    -------
+    tuple
+        ``(hit rate at 0.25, CMC at 1 %, predicted targets, ranks)``.
+    """
+    fs, ft, metric = descriptor_features(source, target, kind, k, n_descriptors)
     d = metric(fs[samples], ft)                                    # (n_samples, n_target)
     true = truth.indices[samples]
     predicted = np.argmin(d, axis=1)
@@ -198,10 +264,10 @@ def _check_request(descriptors, samples, k):
     """The validated descriptors and the explicit Ñ sequence (None for a single maximum)."""
     descriptors = tuple(descriptors)
     if not descriptors or any(d not in DESCRIPTORS for d in descriptors):
-        raise ValueError(f"descriptors must be a non-empty subset of {DESCRIPTORS}, got "
+        raise InputError(f"descriptors must be a non-empty subset of {DESCRIPTORS}, got "
                          f"{descriptors}")
     if samples is not None and (int(samples) != samples or samples < 1):
-        raise ValueError(f"samples must be a positive integer or None, got {samples}")
+        raise InputError(f"samples must be a positive integer or None, got {samples}")
     request = None
     if k is not None and np.ndim(k) == 0:
         eigen_counts(k)                                             # validates k
@@ -209,7 +275,7 @@ def _check_request(descriptors, samples, k):
         request = np.asarray(k)
         if request.dtype.kind not in "iu" or request.ndim != 1 or len(request) == 0 or \
                 request.min() < 3 or not (np.diff(request) > 0).all():
-            raise ValueError("k must be an integer ≥ 3 or an increasing sequence of them")
+            raise InputError("k must be an integer ≥ 3 or an increasing sequence of them")
     return descriptors, request
 
 
@@ -219,7 +285,7 @@ def _eigen_grid(k, request, cap: int) -> np.ndarray:
         return eigen_counts(min(1000 if k is None else int(k), cap))
     grid = request[request <= cap]
     if len(grid) == 0:
-        raise ValueError(f"every requested Ñ exceeds what the bases hold ({cap})")
+        raise InputError(f"every requested Ñ exceeds what the bases hold ({cap})")
     return grid
 
 

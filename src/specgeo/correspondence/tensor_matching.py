@@ -44,6 +44,7 @@ from scipy.spatial import cKDTree
 from .._deprecation import deprecated_signature
 from ..descriptors import hks
 from ..descriptors.hks import LN10_4
+from ..errors import IndexRangeError, InputError, SpectrumError
 from ..filters import heat
 from ..kernels.truncated import kernel_rows, zero_modes
 from ..mesh.core import Mesh
@@ -55,7 +56,24 @@ from .heat_registration import default_time
 def heat_kernel_distance(basis: Basis, points, t: float) -> tuple[np.ndarray, np.ndarray]:
     """``(d_t, ĥ_t)`` between ``points`` (P, P): the normalized kernel
     ``ĥ_t(x, y) = h_t(x, y) / √(h_t(x, x) h_t(y, y))`` (≤ 1 for the positive semi-definite
-    heat kernel, ≈ ``4πt h_t`` as t → 0) and ``d_t = √(−4t log ĥ_t)`` (module docstring)."""
+    heat kernel, ≈ ``4πt h_t`` as t → 0) and ``d_t = √(−4t log ĥ_t)`` (module docstring).
+
+    Parameters
+    ----------
+    basis : Basis
+        The eigenbasis (truncated heat kernel).
+    points : array_like of int, shape (P,)
+        Vertex indices.
+    t : float
+        Heat time, > 0, in squared mesh units.
+
+    Returns
+    -------
+    d : numpy.ndarray, shape (P, P)
+        ``d_t``, in mesh units (≈ the geodesic distance, Varadhan), 0 on the diagonal.
+    h : numpy.ndarray, shape (P, P)
+        ``ĥ_t``, in [0, 1].
+    """
     p = np.asarray(points, np.int64)
     h = kernel_rows(basis, heat(float(t)), p)[:, p]
     h = 0.5 * (h + h.T)
@@ -84,7 +102,17 @@ def _angles(d: np.ndarray, tri: np.ndarray, h: np.ndarray, eps: float):
 @dataclass
 class TensorProblem:
     """The sparse third-order tensor: entries ``(a, b, c)`` over candidate matches
-    ``a = i₁·N₂ + i₂`` with values τ (eq. 5.1.5)."""
+    ``a = i₁·N₂ + i₂`` with values τ (eq. 5.1.5).
+
+    Attributes
+    ----------
+    entries : numpy.ndarray of int, shape (E, 3)
+        The flat match indices of each entry.
+    values : numpy.ndarray, shape (E,)
+        τ, the affinity of each entry.
+    shape : tuple of int
+        ``(N₁, N₂)``, the shape of an assignment X.
+    """
     entries: np.ndarray
     values: np.ndarray
     shape: tuple
@@ -105,19 +133,51 @@ class TensorProblem:
         return g.reshape(self.shape)
 
 
+@deprecated_signature(renamed={"n_neighbours": "n_neighbors"})
 def build_tensor(source_distances, target_distances, source_kernel, target_kernel, *,
-                 candidates=None, n_triangles: int | None = None, n_neighbours: int = 8,
+                 candidates=None, n_triangles: int | None = None, n_neighbors: int = 8,
                  eps: float = 1e-3, seed: int = 0, max_target_triangles: int = 200_000
                  ) -> TensorProblem:
     """The heat kernel tensor from (N₁, N₁) and (N₂, N₂) feature distances ``d_t`` and
     normalized kernels (:func:`heat_kernel_distance`); ``candidates`` (N₁, N₂) bool
-    restricts the matches (default all)."""
+    restricts the matches (default all).
+
+    Parameters
+    ----------
+    source_distances, target_distances : numpy.ndarray, shapes (N₁, N₁) and (N₂, N₂)
+        Heat kernel distances ``d_t`` between the features.
+    source_kernel, target_kernel : numpy.ndarray, same shapes
+        Normalized heat kernels ``ĥ_t``.
+    candidates : array_like of bool, shape (N₁, N₂), optional
+        Allowed matches; default all.
+    n_triangles : int, optional
+        Random source triangles; default ``64·N₁``.
+    n_neighbors : int, default 8
+        Target triangles kept per source triangle (nearest in triangle angles).
+    eps : float, default 1e-3
+        Triangles with a normalized kernel below ``eps`` are discarded.
+    seed : int, default 0
+        Seed of the random triangles.
+    max_target_triangles : int, default 200000
+        Cap on the target triangles (a random subset beyond it).
+
+    Returns
+    -------
+    TensorProblem
+        The sparse affinity tensor.
+
+    Raises
+    ------
+    InputError
+        Fewer than 3 features per shape, ``candidates`` of the wrong shape, no valid
+        triangle, or no entry left by the candidate restriction.
+    """
     n1, n2 = len(source_distances), len(target_distances)
     if n1 < 3 or n2 < 3:
-        raise ValueError(f"tensor matching needs at least 3 features per shape, got {n1}, {n2}")
+        raise InputError(f"tensor matching needs at least 3 features per shape, got {n1}, {n2}")
     allowed = np.ones((n1, n2), bool) if candidates is None else np.asarray(candidates, bool)
     if allowed.shape != (n1, n2):
-        raise ValueError(f"candidates must be ({n1}, {n2}), got {allowed.shape}")
+        raise InputError(f"candidates must be ({n1}, {n2}), got {allowed.shape}")
     rng = np.random.default_rng(seed)
     m = 64 * n1 if n_triangles is None else int(n_triangles)
     src = np.array([rng.choice(n1, 3, replace=False) for _ in range(m)])
@@ -129,28 +189,53 @@ def build_tensor(source_distances, target_distances, source_kernel, target_kerne
     th_t, ok_t = _angles(np.asarray(target_distances), tgt, np.asarray(target_kernel), eps)
     src, th_s, tgt, th_t = src[ok_s], th_s[ok_s], tgt[ok_t], th_t[ok_t]
     if len(src) == 0 or len(tgt) == 0:
-        raise ValueError("no valid triangle: the heat kernels between features are below eps "
+        raise InputError("no valid triangle: the heat kernels between features are below eps "
                          "(raise t or lower eps)")
-    dist, nn = cKDTree(th_t).query(th_s, k=min(n_neighbours, len(tgt)))
+    dist, nn = cKDTree(th_t).query(th_s, k=min(n_neighbors, len(tgt)))
     dist, nn = dist.reshape(len(src), -1), nn.reshape(len(src), -1)
     pairs_s = np.repeat(src, nn.shape[1], axis=0)                # (m·k, 3) source features
     pairs_t = tgt[nn.ravel()]                                    # (m·k, 3) target features
     keep = allowed[pairs_s, pairs_t].all(axis=1)
     d = dist.ravel()[keep]
     if not keep.any():
-        raise ValueError("no tensor entry survives the candidate restriction")
+        raise InputError("no tensor entry survives the candidate restriction")
     sigma = d.mean() if d.mean() > 0 else 1.0
     entries = pairs_s[keep] * n2 + pairs_t[keep]
     return TensorProblem(entries, np.exp(-d ** 2 / sigma), (n1, n2))
 
 
-def power_iteration(tensor: TensorProblem, iterations: int = 100, tol: float = 1e-10,
+@deprecated_signature(keyword_only=("iterations", "tol", "init"))
+def power_iteration(tensor: TensorProblem, *, iterations: int = 100, tol: float = 1e-10,
                     init=None) -> tuple[np.ndarray, list[float]]:
     """Maximize ``score(X)`` over row-stochastic X by ``X ← X ∘ ∇score(X)`` with ℓ1 row
-    normalization (Baum–Eagon: the score never decreases).  Returns X and the scores."""
+    normalization (Baum–Eagon: the score never decreases).
+
+    Parameters
+    ----------
+    tensor : TensorProblem
+        The affinity tensor.
+    iterations : int, default 100
+        Maximum number of iterations.
+    tol : float, default 1e-10
+        Stop when no entry of X changes by more than ``tol``.
+    init : array_like, shape (N₁, N₂), optional
+        A non-negative start; default uniform.
+
+    Returns
+    -------
+    X : numpy.ndarray, shape (N₁, N₂)
+        The row-stochastic soft assignment.
+    scores : list of float
+        The score before the first and after each iteration.
+
+    Raises
+    ------
+    InputError
+        ``init`` of the wrong shape or negative.
+    """
     X = np.ones(tensor.shape) if init is None else np.array(init, dtype=np.float64)
     if X.shape != tensor.shape or (X < 0).any():
-        raise ValueError(f"init must be a non-negative {tensor.shape} array")
+        raise InputError(f"init must be a non-negative {tensor.shape} array")
 
     def normalize(Y):
         s = Y.sum(axis=1, keepdims=True)
@@ -170,16 +255,41 @@ def power_iteration(tensor: TensorProblem, iterations: int = 100, tol: float = 1
 
 @dataclass
 class FeatureMatch:
-    """Matched features: ``pairs`` (p, 2) of (source vertex, target vertex), their soft
-    assignment values ``confidence`` (p,), and ``info`` (tensor sizes, hierarchy)."""
+    """Matched features (the result of :func:`match_features`).
+
+    Attributes
+    ----------
+    pairs : numpy.ndarray of int, shape (p, 2)
+        (source vertex, target vertex) rows.
+    confidence : numpy.ndarray, shape (p,)
+        Their soft assignment values.
+    info : dict
+        Time, tensor size, iterations, score, centres.
+    """
     pairs: np.ndarray
     confidence: np.ndarray
     info: dict = field(default_factory=dict)
 
 
-def local_extrema(mesh: Mesh, f, rings: int = 2) -> np.ndarray:
+@deprecated_signature(keyword_only=("rings",))
+def local_extrema(mesh: Mesh, f, *, rings: int = 2) -> np.ndarray:
     """Vertices where ``f`` is strictly larger, or strictly smaller, than at every other
-    vertex of their ``rings``-ring neighbourhood."""
+    vertex of their ``rings``-ring neighbourhood.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh (its adjacency).
+    f : array_like, shape (n,)
+        A function on the vertices.
+    rings : int, default 2
+        Neighbourhood size.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The strict local maxima and minima.
+    """
     f = np.asarray(f, dtype=np.float64)
     A = (mesh.adjacency + sp.eye(mesh.n_vertices)).tocsr()
     R = A
@@ -195,13 +305,33 @@ def local_extrema(mesh: Mesh, f, rings: int = 2) -> np.ndarray:
     return np.flatnonzero((f > hi) | (f < lo))
 
 
-def hks_features(mesh: Mesh, basis: Basis, t: float | None = None, rings: int = 2,
+@deprecated_signature(keyword_only=("rings", "count"))
+def hks_features(mesh: Mesh, basis: Basis, t: float | None = None, *, rings: int = 2,
                  count: int | None = None) -> np.ndarray:
     """Feature points: local maxima of ``HKS(·, t)`` over ``rings``-ring neighbourhoods (the
-    paper's HKS features), strongest first, at most ``count``."""
+    paper's HKS features), strongest first, at most ``count``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh.
+    basis : Basis
+        Its eigenbasis.
+    t : float, optional
+        The HKS time; default :func:`default_time` of the basis.
+    rings : int, default 2
+        Neighbourhood size of the maxima.
+    count : int, optional
+        Most features returned; default all.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The feature vertices, largest HKS first (maxima above the median HKS only).
+    """
     t = default_time(basis) if t is None else float(t)
     f = hks(basis, [t])[:, 0]
-    ext = local_extrema(mesh, f, rings)
+    ext = local_extrema(mesh, f, rings=rings)
     ext = ext[f[ext] > np.median(f)]                                # maxima, not minima
     return ext[np.argsort(-f[ext])][:count]
 
@@ -217,10 +347,10 @@ def _centres(mesh: Mesh, basis: Basis, radius: float) -> np.ndarray:
     closer than ``radius`` (edge geodesics) dropped."""
     z = zero_modes(basis)
     if basis.k < z + 2:
-        raise ValueError("the hierarchy needs two non-constant eigenfunctions")
+        raise SpectrumError("the hierarchy needs two non-constant eigenfunctions")
     phi = basis.eigenvectors
-    cand = np.concatenate([local_extrema(mesh, phi[:, z], 2),
-                           local_extrema(mesh, phi[:, z + 1], 2)])
+    cand = np.concatenate([local_extrema(mesh, phi[:, z], rings=2),
+                           local_extrema(mesh, phi[:, z + 1], rings=2)])
     mag = np.maximum(np.abs(phi[cand, z]) / np.abs(phi[:, z]).max(),
                      np.abs(phi[cand, z + 1]) / np.abs(phi[:, z + 1]).max())
     g = edge_graph(mesh)
@@ -243,7 +373,7 @@ def _upper_level(source_basis, target_basis, cs, ct, fs, ft, t, options, iterati
         up = build_tensor(dcs, dct, hcs, hct, **options)
     except ValueError:
         return None
-    Xc, _ = power_iteration(up, iterations)
+    Xc, _ = power_iteration(up, iterations=iterations)
     ok = Xc >= 0.8 * Xc.max(axis=1, keepdims=True)
     ok[Xc.max(axis=1) == 0] = True                         # a centre in no triangle
     cl_s = np.argmax(kernel_rows(source_basis, heat(t), cs)[:, fs], axis=0)
@@ -259,38 +389,83 @@ def match_features(source_basis: Basis, target_basis: Basis, source_features, ta
                    eps: float = 1e-3, iterations: int = 100, min_confidence: float = 0.0,
                    seed: int = 0) -> FeatureMatch:
     """Heat kernel tensor matching **source → target** of the feature vertices (module
-    docstring).  ``t`` defaults to ``4 ln10 / λ_k`` of the source basis (the shortest
-    time the basis resolves, [Study]'s t₁).  ``hierarchy=True`` adds the upper level of
-    cluster centres (needs the two meshes; centres are at least ``spacing · √area`` apart
-    and, being far apart, are compared at the longer time ``t_centres``, default 16 t,
-    i.e. four times the diffusion length).  Pairs of soft assignment value
-    ``≤ min_confidence`` are dropped (outliers)."""
+    docstring; M. Zhong, *Harmonic Shape Analysis: From Fourier to Wavelets*, §5.1).
+
+    Triangles of source features are compared with triangles of target features through
+    their heat kernel distances; the leading eigenvector of the resulting sparse
+    third-order affinity tensor (power iteration) is rounded to a one-to-one assignment.
+
+    Parameters
+    ----------
+    source_basis, target_basis : Basis
+        Eigenbases of the two shapes.
+    source_features, target_features : array_like of int, shapes (N₁,) and (N₂,)
+        Distinct feature vertices of each shape, at least 3 each.
+    t : float, optional
+        Heat time, > 0; default ``4 ln10 / λ_k`` of the source basis (the shortest time
+        the basis resolves, [Study]'s t₁).
+    hierarchy : bool, default False
+        Add the upper level of cluster centres, whose matches restrict the candidate
+        feature matches (needs ``source_mesh`` and ``target_mesh``).
+    source_mesh, target_mesh : Mesh, optional
+        The meshes, for ``hierarchy=True``.
+    t_centres : float, optional
+        Heat time of the centres; default 16 t (four times the diffusion length, the
+        centres being far apart).
+    spacing : float, default 0.15
+        Minimum distance between centres, as a fraction of √area.
+    n_neighbors : int, default 8
+        Target triangles kept per source triangle (nearest in triangle angles).
+    eps : float, default 1e-3
+        Triangles whose normalized heat kernels between features fall below ``eps`` are
+        discarded.
+    iterations : int, default 100
+        Maximum number of power iterations.
+    min_confidence : float, default 0.0
+        Pairs of soft assignment value ``≤ min_confidence`` are dropped (outliers).
+    seed : int, default 0
+        Seed of the random source triangles.
+
+    Returns
+    -------
+    FeatureMatch
+        ``pairs`` (p, 2) of (source vertex, target vertex), their ``confidence`` (p,) and
+        ``info`` (time, tensor size, iterations, score, centres).
+
+    Raises
+    ------
+    InputError
+        Repeated features, fewer than 3 per shape, ``t ≤ 0``, ``hierarchy=True`` without
+        meshes, or no valid triangle (raise ``t`` or lower ``eps``).
+    IndexRangeError
+        A feature vertex out of range.
+    """
     fs, ft = np.asarray(source_features, np.int64), np.asarray(target_features, np.int64)
     for f, b, name in ((fs, source_basis, "source"), (ft, target_basis, "target")):
         if f.ndim != 1 or len(np.unique(f)) != len(f):
-            raise ValueError(f"{name}_features must be distinct vertex indices")
+            raise InputError(f"{name}_features must be distinct vertex indices")
         if len(f) and (f.min() < 0 or f.max() >= b.n):
-            raise ValueError(f"a {name} feature is out of range [0, {b.n})")
+            raise IndexRangeError(f"a {name} feature is out of range [0, {b.n})")
     t = LN10_4 / source_basis.eigenvalues[-1] if t is None else float(t)
     if not t > 0:
-        raise ValueError(f"t must be positive, got {t}")
+        raise InputError(f"t must be positive, got {t}")
     ds, hs = heat_kernel_distance(source_basis, fs, t)
     dt, ht = heat_kernel_distance(target_basis, ft, t)
     info = {"t": t, "n_source": len(fs), "n_target": len(ft)}
     allowed = None
     if hierarchy:
         if not (isinstance(source_mesh, Mesh) and isinstance(target_mesh, Mesh)):
-            raise ValueError("hierarchy=True needs source_mesh and target_mesh")
+            raise InputError("hierarchy=True needs source_mesh and target_mesh")
         cs = _centres(source_mesh, source_basis, spacing * np.sqrt(source_mesh.area))
         ct = _centres(target_mesh, target_basis, spacing * np.sqrt(target_mesh.area))
         tc = 16 * t if t_centres is None else float(t_centres)
         allowed = _upper_level(source_basis, target_basis, cs, ct, fs, ft, tc,
-                               dict(n_neighbours=n_neighbors, eps=eps, seed=seed), iterations)
+                               dict(n_neighbors=n_neighbors, eps=eps, seed=seed), iterations)
         info.update(centres=(len(cs), len(ct)),
                     candidates=None if allowed is None else int(allowed.sum()))
-    tensor = build_tensor(ds, dt, hs, ht, candidates=allowed, n_neighbours=n_neighbors,
+    tensor = build_tensor(ds, dt, hs, ht, candidates=allowed, n_neighbors=n_neighbors,
                           eps=eps, seed=seed)
-    X, history = power_iteration(tensor, iterations,
+    X, history = power_iteration(tensor, iterations=iterations,
                                  init=None if allowed is None else allowed.astype(float))
     rows, cols, conf = _assign(X, min_confidence)
     info.update(entries=len(tensor.values), iterations=len(history) - 1, score=history[-1])

@@ -43,6 +43,8 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial.distance import directed_hausdorff
 from threadpoolctl import threadpool_limits
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError, MeshError, OperatorError, SpectrumError
 from ..linalg import factorize
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
@@ -55,9 +57,26 @@ from .spectra import SpectralProblem
 class IsospectralResult:
     """Outcome of :func:`isospectralize`.
 
-    ``history`` holds per-step ``loss``, ``misfit`` (the eigenvalue term) and
-    ``max_rel_error`` = max_i |λ_i − μ_i|/μ_i; ``snapshots`` the vertex positions at
-    ``snapshot_steps`` (the initial, rescaled mesh first, the final one last).
+    Attributes
+    ----------
+    mesh : Mesh
+        The deformed mesh (same faces).
+    eigenvalues : numpy.ndarray, shape (k,)
+        Its first k eigenvalues λ_i.
+    target : numpy.ndarray, shape (k,)
+        The target eigenvalues μ_i.
+    initial_eigenvalues : numpy.ndarray, shape (k,)
+        The eigenvalues of the starting (rescaled) mesh.
+    history : dict
+        Per step: ``loss``, ``misfit`` (the eigenvalue term) and ``max_rel_error`` =
+        max_i |λ_i − μ_i|/μ_i.
+    snapshots : list of numpy.ndarray
+        Vertex positions at ``snapshot_steps`` (the initial, rescaled mesh first, the final
+        one last).
+    snapshot_steps : list of int
+        The iterations of the snapshots.
+    seconds : float
+        Wall-clock time of the optimization.
     """
 
     mesh: Mesh
@@ -100,11 +119,28 @@ def _volume(X: torch.Tensor, faces: np.ndarray) -> torch.Tensor:
     return (p[:, 0] * torch.linalg.cross(p[:, 1], p[:, 2])).sum() / 6
 
 
-def planar_deformation_basis(mesh: Mesh, modes: int | None = None) -> np.ndarray:
+@deprecated_signature(keyword_only=("modes",))
+def planar_deformation_basis(mesh: Mesh, *, modes: int | None = None) -> np.ndarray:
     """(n, r) displacement basis of a planar mesh: boundary displacements (each loop's
     Fourier modes up to frequency ``modes`` in its arc length, ordered by frequency; or
     every boundary vertex when None) continued inside by the harmonic extension
-    ``−L_II⁻¹ L_IB`` of the mesh's cotangent Laplacian."""
+    ``−L_II⁻¹ L_IB`` of the mesh's cotangent Laplacian.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A planar mesh (z constant) with at least one boundary loop.
+    modes : int, optional
+        Highest Fourier frequency per boundary loop: ``r = loops · (2·modes + 1)`` columns
+        (``cos mθ`` for m = 0…modes, ``sin mθ`` for m = 1…modes, θ the normalized arc
+        length); None: one column per boundary vertex.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, r)
+        The basis, columns ordered by frequency; harmonic (``L G = 0``) at interior
+        vertices.
+    """
     loops = mesh.boundary_loops
     bnd = np.concatenate(loops)
     cols, freq = [], []
@@ -132,9 +168,24 @@ def planar_deformation_basis(mesh: Mesh, modes: int | None = None) -> np.ndarray
     return G
 
 
-def surface_deformation_basis(mesh: Mesh, modes: int | None = None) -> np.ndarray:
+@deprecated_signature(keyword_only=("modes",))
+def surface_deformation_basis(mesh: Mesh, *, modes: int | None = None) -> np.ndarray:
     """(n, r) displacement basis of a surface: its first ``modes`` Laplace–Beltrami
-    eigenvectors (smooth, ordered by frequency), or the identity when None."""
+    eigenvectors (smooth, ordered by frequency), or the identity when None.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+    modes : int, optional
+        Number of eigenvectors (cotangent Laplacian, lumped mass), r = modes; None: the
+        identity, r = n (every vertex free).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, r)
+        The basis.
+    """
     if modes is None:
         return np.eye(mesh.n_vertices)
     return eigenbasis(cotan_laplacian(mesh, mass="lumped"), int(modes)).eigenvectors
@@ -202,8 +253,18 @@ def _progress(total: int, enabled: bool):
 
 @dataclass(frozen=True)
 class IsospectralOptions:
-    """The options of :func:`isospectralize` (see its parameters; same names and defaults),
-    gathered to be built once and reused: ``isospectralize(mesh, mu, options=opts)``."""
+    """The options of :func:`isospectralize`, gathered to be built once and reused:
+    ``isospectralize(mesh, mu, options=opts)``.
+
+    Attributes
+    ----------
+    boundary, mass, weights, modes, steps, optimizer, lr, smooth, barrier, volume, rescale,
+    jitter, seed, snapshot_every, method, progress, callback
+        The keywords of :func:`isospectralize`, with the same meanings and defaults
+        (``boundary=None``, ``mass="fem"``, ``steps=60``, ``optimizer="lbfgs"``,
+        ``barrier=1e-3``, ``volume=1e-2``, ``jitter=1e-3``, ``seed=0``, …); validated when
+        :func:`isospectralize` runs.
+    """
 
     boundary: str | None = None
     mass: str = "fem"
@@ -246,26 +307,26 @@ def _stages(mesh: Mesh, opts: IsospectralOptions) -> tuple[bool, str, list[int]]
     """``(planar, boundary, stages)``: the kind of mesh, its boundary condition and the
     deformation-basis sizes of the continuation, validated."""
     if opts.optimizer not in OPTIMIZERS:
-        raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {opts.optimizer!r}")
+        raise InputError(f"optimizer must be one of {OPTIMIZERS}, got {opts.optimizer!r}")
     if not (isinstance(opts.steps, (int, np.integer)) and opts.steps >= 0):
-        raise ValueError(f"steps must be a non-negative integer, got {opts.steps!r}")
+        raise InputError(f"steps must be a non-negative integer, got {opts.steps!r}")
     planar = is_planar(mesh)
     has_boundary = len(mesh.boundary_edges) > 0
     boundary = opts.boundary
     if boundary is None:
         boundary = "dirichlet" if planar else "neumann"
     if boundary not in ("dirichlet", "neumann"):
-        raise ValueError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
+        raise InputError(f"boundary must be 'dirichlet' or 'neumann', got {boundary!r}")
     if planar and not has_boundary:
-        raise ValueError("a planar mesh must have a boundary")
+        raise MeshError("a planar mesh must have a boundary")
     if boundary == "dirichlet" and not has_boundary:
-        raise ValueError("Dirichlet condition requested on a closed mesh")
+        raise OperatorError("Dirichlet condition requested on a closed mesh")
     modes = opts.modes
     if modes is None:
         modes = (2, 4, 8, 16) if planar else (10, 25, 50)
     stages = [int(m) for m in np.atleast_1d(modes)]
     if any(m < 0 for m in stages) or (0 in stages and len(stages) > 1):
-        raise ValueError(f"modes must be positive (ascending) or a single 0, got {modes}")
+        raise InputError(f"modes must be positive (ascending) or a single 0, got {modes}")
     return planar, boundary, stages
 
 
@@ -273,17 +334,17 @@ def _target(target, k, mass: str, boundary: str) -> np.ndarray:
     """The first k target eigenvalues μ (from a Mesh: computed), validated."""
     if isinstance(target, Mesh):
         if k is None:
-            raise ValueError("k is required when the target is a mesh")
+            raise InputError("k is required when the target is a mesh")
         with threadpool_limits(1, user_api="blas"):
             target = eigenbasis(cotan_laplacian(target, mass=mass, boundary=boundary),
                                 k).eigenvalues
     mu = np.asarray(target, dtype=np.float64).ravel()
     k = len(mu) if k is None else int(k)
     if not (1 <= k <= len(mu)) or not np.isfinite(mu).all() or (np.diff(mu[:k]) < 0).any():
-        raise ValueError("target must be finite ascending eigenvalues with at least k entries")
+        raise SpectrumError("target must be finite ascending eigenvalues with at least k entries")
     mu = mu[:k]
     if (mu < 0).any():
-        raise ValueError("target eigenvalues must be ≥ 0")
+        raise SpectrumError("target eigenvalues must be ≥ 0")
     return mu
 
 
@@ -292,10 +353,10 @@ def _misfit_weights(weights, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     k = len(mu)
     use = mu > 1e-9 * mu.max()  # zero modes carry no shape information
     if use.sum() == 0:
-        raise ValueError("the target has no positive eigenvalue")
+        raise SpectrumError("the target has no positive eigenvalue")
     w = np.ones(k) if weights is None else np.asarray(weights, dtype=np.float64).ravel()
     if w.shape != (k,) or (w < 0).any() or not np.isfinite(w).all() or w[use].sum() <= 0:
-        raise ValueError(f"weights must be (k,) = ({k},) non-negative, not all zero")
+        raise InputError(f"weights must be (k,) = ({k},) non-negative, not all zero")
     return np.where(use, w, 0.0), use
 
 
@@ -412,7 +473,8 @@ def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | 
     if opts.rescale:
         mesh = _rescaled(mesh, problem, mu, use)
     top = None if stages == [0] else stages[-1]
-    G = planar_deformation_basis(mesh, top) if planar else surface_deformation_basis(mesh, top)
+    G = (planar_deformation_basis(mesh, modes=top) if planar else
+         surface_deformation_basis(mesh, modes=top))
     model = _Model(mesh, planar, G, opts.smooth, opts.barrier, opts.volume)
     loops = len(mesh.boundary_loops)
     width = [G.shape[1]] if top is None else [loops * (2 * m + 1) if planar else m
@@ -420,7 +482,7 @@ def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | 
     diam = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     lr = 2e-3 * diam if opts.lr is None else opts.lr
     if not (np.isfinite(opts.jitter) and opts.jitter >= 0):
-        raise ValueError(f"jitter must be ≥ 0, got {opts.jitter}")
+        raise InputError(f"jitter must be ≥ 0, got {opts.jitter}")
     steps = opts.steps
     value_and_grad = _objective(problem, model, mu, w, k, opts.method)
     rec = _Recorder(mu, use, opts.snapshot_every or max(1, steps // 8), opts.callback,
@@ -445,8 +507,23 @@ def isospectralize(mesh: Mesh, target, k: int | None = None, *, boundary: str | 
 def aligned_hausdorff(a, b, n_angles: int = 360) -> tuple[float, np.ndarray]:
     """Hausdorff distance between closed outlines a (p, 2) and b (q, 2) after the best
     rigid motion with reflection: centroids superposed, then the rotation (grid of
-    ``n_angles`` plus a local refinement) and mirror minimizing it.  Returns the distance
-    and a moved onto b.  Both are first resampled at 400 points evenly spaced in arc length."""
+    ``n_angles`` plus a local refinement) and mirror minimizing it.  Both are first
+    resampled at 400 points evenly spaced in arc length.
+
+    Parameters
+    ----------
+    a, b : array_like, shapes (p, 2) and (q, 2)
+        Closed outlines, vertices in order (extra columns, e.g. z, are dropped).
+    n_angles : int, default 360
+        Rotations of the initial grid, before a bounded scalar refinement around the best.
+
+    Returns
+    -------
+    distance : float
+        The symmetric Hausdorff distance after the motion, in outline units.
+    moved : numpy.ndarray, shape (400, 2)
+        The resampled ``a`` moved onto ``b``.
+    """
     a, b = (_resample_closed(np.asarray(x, dtype=np.float64)[:, :2]) for x in (a, b))
     a = a - _polygon_centroid(a)
     b0 = _polygon_centroid(b)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..linalg import factorize
+from ..linalg import Factorization, factorize
 from .base import Operator
 
 
@@ -27,6 +27,18 @@ class FreeOperator:
     ``B_ff u = (B f)_f`` — so a result agrees with the truncated evaluator
     ``Φ g(Λ) Φᵀ B f`` with a complete basis; for a function that is already zero there (or a
     diagonal mass) ``u`` is just ``f`` on the free vertices.
+
+    Parameters
+    ----------
+    op : Operator
+        The operator (L, B) and its constrained vertices.
+
+    Raises
+    ------
+    TypeError
+        ``op`` is not an Operator.
+    ValueError
+        No free vertex, non-finite entries, or a diagonal mass with a non-positive entry.
     """
 
     def __init__(self, op: Operator):
@@ -49,7 +61,7 @@ class FreeOperator:
             self._inv_mass = 1.0 / d
         else:
             self._inv_mass = None
-        self._fac = None
+        self._fac: Factorization | None = None
 
     @property
     def n(self) -> int:
@@ -103,7 +115,18 @@ class FreeOperator:
 
 def free_operator(op) -> FreeOperator:
     """``op`` itself when it already is a :class:`FreeOperator`, else ``FreeOperator(op)``
-    (the evaluators accept either, so a caller can prepare the mass solve once)."""
+    (the evaluators accept either, so a caller can prepare the mass solve once).
+
+    Parameters
+    ----------
+    op : Operator or FreeOperator
+        The operator.
+
+    Returns
+    -------
+    FreeOperator
+        The prepared free-vertex operator.
+    """
     return op if isinstance(op, FreeOperator) else FreeOperator(op)
 
 

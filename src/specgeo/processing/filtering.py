@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError
 from ..filters import ZERO_TOL, SpectralFilter, enhance, exaggerate, smooth_lowpass  # noqa: F401
 from ..kernels import apply_filter
 from ..mesh.core import Mesh
@@ -38,17 +40,43 @@ def _tail(g: SpectralFilter, basis: Basis, tail) -> float:
         return 0.0 if g.rank is not None else float(g(basis.eigenvalues[-1:])[0])
     t = float(tail)
     if not np.isfinite(t):
-        raise ValueError(f"tail must be 'auto' or a finite number, got {tail!r}")
+        raise InputError(f"tail must be 'auto' or a finite number, got {tail!r}")
     return t
 
 
-def filter_coordinates(basis: Basis, g, x, tail="auto") -> np.ndarray:
+@deprecated_signature(keyword_only=("tail",))
+def filter_coordinates(basis: Basis, g, x, *, tail="auto") -> np.ndarray:
     """The truncated evaluator on (n, c) fields: ``Φ F(Λ) Φᵀ B x + tail·(x − Φ Φᵀ B x)``
-    (see the module docstring for ``tail``); the first term is
-    :func:`specgeo.kernels.apply_filter` on the basis."""
+    (B. Vallet, B. Lévy, *Spectral geometry processing with manifold harmonics*, Computer
+    Graphics Forum 2008); the first term is :func:`specgeo.kernels.apply_filter` on the
+    basis.
+
+    Parameters
+    ----------
+    basis : Basis
+        The first k eigenpairs (Φ, Λ) and the mass matrix B.
+    g : SpectralFilter or callable
+        One filter ``F(λ)`` (not a bank).
+    x : array_like, shape (n,) or (n, c)
+        The fields to filter, e.g. the (n, 3) vertex coordinates.
+    tail : "auto" or float, default "auto"
+        The factor applied to the band beyond the basis, ``x − Φ Φᵀ B x``: ``"auto"`` is
+        0 for a rank filter (``lowpass(k=…)``) and ``F(λ_k)`` otherwise (the filter
+        extended as a constant beyond the last eigenvalue).
+
+    Returns
+    -------
+    numpy.ndarray
+        The filtered fields, the shape of ``x``.
+
+    Raises
+    ------
+    InputError
+        ``g`` is a filter bank, or ``tail`` is not ``"auto"`` nor a finite number.
+    """
     g = SpectralFilter.wrap(g)
     if g.is_bank:
-        raise ValueError("geometry filtering takes a single filter; index the bank (g[j])")
+        raise InputError("geometry filtering takes a single filter; index the bank (g[j])")
     x = np.asarray(x, dtype=np.float64)
     out = apply_filter(basis, g, x)
     t = _tail(g, basis, tail)
@@ -82,7 +110,7 @@ def filter_geometry(shape, g, *, basis: Basis | None = None, k: int | None = Non
     >>> bold = filter_geometry(mesh, enhance(20.0, 2.5), basis=basis)
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     g = SpectralFilter.wrap(g)
     if method == "chebyshev":
         if op is None:
@@ -93,11 +121,11 @@ def filter_geometry(shape, g, *, basis: Basis | None = None, k: int | None = Non
         return like(shape, apply_filter(op, g, x, method="chebyshev", tol=tol), op)
     if basis is None and k is None:
         if g.rank is None:
-            raise ValueError("the truncated evaluator needs a basis or k (the number of "
+            raise InputError("the truncated evaluator needs a basis or k (the number of "
                              "eigenpairs), or a rank filter lowpass(k=…)")
         k = g.rank
     b = basis_of(shape, check_k(k) if k is not None else basis.k, basis)
-    return like(shape, filter_coordinates(b, g, coordinates(shape, b.n), tail), b)
+    return like(shape, filter_coordinates(b, g, coordinates(shape, b.n), tail=tail), b)
 
 
 __all__ = ["smooth_lowpass", "enhance", "exaggerate", "filter_coordinates", "filter_geometry",

@@ -29,6 +29,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .._deprecation import deprecated_signature
+from ..errors import InputError, MeshError
 from ..filters import heat
 from ..kernels.heat import optimal_diffusion_scale
 from ..kernels.heat_solver import ImplicitHeatStep
@@ -53,7 +55,24 @@ def _mesh(mesh) -> Mesh:
 
 def volume(mesh: Mesh) -> float:
     """Signed volume ``Σ_f det(v₀, v₁, v₂)/6`` enclosed by a closed, consistently oriented
-    mesh (positive for outward normals)."""
+    mesh (positive for outward normals).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A closed, consistently oriented triangle mesh (on an open one the sum is the
+        volume of the cone from the origin, not an enclosed volume).
+
+    Returns
+    -------
+    float
+        The volume, in cubed mesh units.
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a :class:`~specgeo.mesh.Mesh`.
+    """
     return _signed_volume(_mesh(mesh).vertices, mesh.faces)
 
 
@@ -64,7 +83,21 @@ def _signed_volume(vertices, faces) -> float:
 
 def mean_curvature(mesh: Mesh) -> np.ndarray:
     """Unsigned mean curvature ``|H| = ‖B⁻¹ L X‖ / 2`` per vertex (cotangent stiffness,
-    mixed Voronoi mass; Meyer et al. 2003); 1/r on a sphere of radius r."""
+    mixed Voronoi mass; M. Meyer, M. Desbrun, P. Schröder, A. H. Barr, *Discrete
+    differential-geometry operators for triangulated 2-manifolds*, VisMath 2003); 1/r on a
+    sphere of radius r.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        ``|H|`` per vertex, in inverse mesh units (meaningless on boundary vertices, where
+        ``L X`` also holds the boundary's geodesic curvature).
+    """
     op = cotan_laplacian(_mesh(mesh), mass="voronoi")
     hn = (op.stiffness @ mesh.vertices) / np.maximum(op.mass.diagonal(), 1e-300)[:, None]
     return 0.5 * np.linalg.norm(hn, axis=1)
@@ -72,7 +105,18 @@ def mean_curvature(mesh: Mesh) -> np.ndarray:
 
 def curvature_noise(mesh: Mesh) -> float:
     """Relative spread of the mean curvature: the area-weighted standard deviation of |H|
-    over its area-weighted mean (interior vertices).  0 for an ideal sphere; noise raises it."""
+    over its area-weighted mean (interior vertices).  0 for an ideal sphere; noise raises it.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh (its boundary vertices get weight 0).
+
+    Returns
+    -------
+    float
+        ``std_w(|H|) / mean_w(|H|)``, dimensionless, with the Voronoi areas as weights.
+    """
     h = mean_curvature(mesh)
     w = cotan_laplacian(mesh, mass="voronoi").mass.diagonal().copy()
     w[mesh.boundary_vertices] = 0.0
@@ -83,9 +127,9 @@ def curvature_noise(mesh: Mesh) -> float:
 def _check(mesh, boundary, preserve_volume):
     _mesh(mesh)
     if boundary not in BOUNDARIES:
-        raise ValueError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
+        raise InputError(f"boundary must be one of {BOUNDARIES}, got {boundary!r}")
     if preserve_volume and len(mesh.boundary_vertices):
-        raise ValueError("preserve_volume needs a closed mesh; this one has "
+        raise InputError("preserve_volume needs a closed mesh; this one has "
                          f"{len(mesh.boundary_vertices)} boundary vertices")
     return volume(mesh) if preserve_volume else None
 
@@ -95,7 +139,7 @@ def _rescale(v: np.ndarray, faces, vol0) -> np.ndarray:
         return v
     vol = _signed_volume(v, faces)
     if not vol * vol0 > 0:
-        raise ValueError("the smoothed surface has collapsed (volume of the wrong sign); "
+        raise InputError("the smoothed surface has collapsed (volume of the wrong sign); "
                          "use a smaller step")
     c = v.mean(axis=0)
     return c + (v - c) * (vol0 / vol) ** (1.0 / 3.0)
@@ -104,11 +148,11 @@ def _rescale(v: np.ndarray, faces, vol0) -> np.ndarray:
 def _normalized_laplacian(mesh: Mesh, weights: str) -> sp.csr_matrix:
     """``L_n = diag(L)⁻¹ L`` for umbrella or cotangent weights."""
     if weights not in WEIGHTS:
-        raise ValueError(f"weights must be one of {WEIGHTS}, got {weights!r}")
+        raise InputError(f"weights must be one of {WEIGHTS}, got {weights!r}")
     L = graph_laplacian(mesh).stiffness if weights == "umbrella" else cotan_stiffness(mesh)
     d = L.diagonal()
     if np.any(d[mesh.referenced] <= 0):
-        raise ValueError("a vertex has a non-positive Laplacian diagonal (degenerate faces?)")
+        raise MeshError("a vertex has a non-positive Laplacian diagonal (degenerate faces?)")
     return sp.diags(np.where(d > 0, 1.0 / np.where(d > 0, d, 1.0), 0.0)) @ L
 
 
@@ -125,39 +169,139 @@ def _steps(mesh, alphas, weights, boundary, preserve_volume):
     return Mesh(v, mesh.faces)
 
 
-def laplacian_smoothing(mesh: Mesh, alpha: float = 0.5, iterations: int = 1, *,
+@deprecated_signature(keyword_only=("alpha", "iterations"))
+def laplacian_smoothing(mesh: Mesh, *, alpha: float = 0.5, iterations: int = 1,
                         weights: str = "umbrella", boundary: str = "fixed",
                         preserve_volume: bool = False) -> Mesh:
-    """Explicit smoothing ``V ← (I − α L_n) V``, ``iterations`` times (module docstring)."""
+    """Explicit smoothing ``V ← (I − α L_n) V``, ``L_n = diag(L)⁻¹ L``, ``iterations`` times
+    (module docstring; G. Taubin, *A signal processing approach to fair surface design*,
+    SIGGRAPH 1995).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    alpha : float, default 0.5
+        Step in (0, 1]: the fraction each vertex moves towards the weighted mean of its
+        neighbours.
+    iterations : int, default 1
+        Number of steps, ≥ 1.
+    weights : {"umbrella", "cotan"}, default "umbrella"
+        The stiffness ``L``: graph ``D − A`` or cotangent.
+    boundary : {"fixed", "free"}, default "fixed"
+        Keep the boundary vertices in place (Dirichlet) or smooth them too (Neumann).
+    preserve_volume : bool, default False
+        Rescale about the centroid to the input volume after each step (closed meshes).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``alpha``, ``iterations``, ``weights`` or ``boundary`` out of range, or
+        ``preserve_volume`` on an open mesh, or a step that turns the volume's sign.
+    MeshError
+        A vertex with a non-positive Laplacian diagonal (degenerate faces).
+    """
     if not (np.isfinite(alpha) and 0 < alpha <= 1):
-        raise ValueError(f"alpha must be in (0, 1], got {alpha}")
+        raise InputError(f"alpha must be in (0, 1], got {alpha}")
     return _steps(mesh, [alpha] * check_k(iterations, "iterations"), weights, boundary,
                   preserve_volume)
 
 
-def taubin_smoothing(mesh: Mesh, lam: float = 0.5, mu: float = -0.53, iterations: int = 10, *,
+@deprecated_signature(keyword_only=("lam", "mu", "iterations"))
+def taubin_smoothing(mesh: Mesh, *, lam: float = 0.5, mu: float = -0.53, iterations: int = 10,
                      weights: str = "umbrella", boundary: str = "fixed") -> Mesh:
     """Taubin's λ/μ smoothing: ``iterations`` pairs of explicit steps with α = λ then α = μ
-    (``0 < λ < −μ``; pass band ``1/λ + 1/μ``, 0.113 for the defaults)."""
+    (``0 < λ < −μ``; pass band ``k_pb = 1/λ + 1/μ``, 0.113 for the defaults; G. Taubin, *A
+    signal processing approach to fair surface design*, SIGGRAPH 1995).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    lam : float, default 0.5
+        The shrinking step λ, in (0, 1].
+    mu : float, default -0.53
+        The inflating step μ, in [−1, −λ).
+    iterations : int, default 10
+        Number of λ/μ pairs, ≥ 1.
+    weights : {"umbrella", "cotan"}, default "umbrella"
+        The stiffness ``L``: graph ``D − A`` or cotangent.
+    boundary : {"fixed", "free"}, default "fixed"
+        Keep the boundary vertices in place (Dirichlet) or smooth them too (Neumann).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``lam``, ``mu``, ``iterations``, ``weights`` or ``boundary`` out of range.
+    MeshError
+        A vertex with a non-positive Laplacian diagonal (degenerate faces).
+    """
     if not (0 < lam <= 1 and -1 <= mu < -lam):
-        raise ValueError(f"need 0 < lam ≤ 1 and -1 ≤ mu < -lam, got lam={lam}, mu={mu}")
+        raise InputError(f"need 0 < lam ≤ 1 and -1 ≤ mu < -lam, got lam={lam}, mu={mu}")
     return _steps(mesh, [lam, mu] * check_k(iterations, "iterations"), weights, boundary, False)
 
 
-def implicit_smoothing(mesh: Mesh, t: float, iterations: int = 1, *, op: Operator | None = None,
+@deprecated_signature(keyword_only=("iterations",))
+def implicit_smoothing(mesh: Mesh, t: float, *, iterations: int = 1, op: Operator | None = None,
                        rebuild: bool = False, boundary: str = "fixed",
                        preserve_volume: bool = False) -> Mesh:
     """Implicit (backward Euler) smoothing ``(B + tL) V' = B V``, ``iterations`` times.
 
-    ``op`` defaults to the cotangent Laplacian with lumped mass; ``rebuild=True`` rebuilds it
-    from the current shape before each step (a discrete mean-curvature flow, Desbrun et al.
-    1999).  Stable for any ``t > 0``: a closed shape tends to its centroid as t → ∞.  Without
-    ``rebuild`` the factorization of ``B + tL`` is made once for all iterations
-    (:class:`~specgeo.kernels.heat_solver.ImplicitHeatStep`)."""
+    Stable for any ``t > 0``, each harmonic damped by ``1/(1 + tλ)`` per step (M. Desbrun,
+    M. Meyer, P. Schröder, A. H. Barr, *Implicit fairing of irregular meshes using diffusion
+    and curvature flow*, SIGGRAPH 1999): a closed shape tends to its centroid as t → ∞.
+    Without ``rebuild`` the factorization of ``B + tL`` is made once for all iterations
+    (:class:`~specgeo.kernels.heat_solver.ImplicitHeatStep`).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    t : float
+        The time step, finite and > 0, in squared mesh units.
+    iterations : int, default 1
+        Number of steps, ≥ 1.
+    op : Operator, optional
+        The operator (L, B); default the cotangent Laplacian with lumped mass.
+    rebuild : bool, default False
+        Rebuild the cotangent operator from the current shape before each step (a discrete
+        mean-curvature flow); excludes ``op``.
+    boundary : {"fixed", "free"}, default "fixed"
+        Keep the boundary vertices in place (Dirichlet) or smooth them too (Neumann).
+    preserve_volume : bool, default False
+        Rescale about the centroid to the input volume after each step (closed meshes).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``t`` or ``iterations`` out of range, ``op`` with ``rebuild=True``, an ``op`` of
+        another vertex count, ``preserve_volume`` on an open mesh, or a collapsed volume.
+    """
     if not (np.isfinite(t) and t > 0):
-        raise ValueError(f"t must be finite and positive, got {t}")
+        raise InputError(f"t must be finite and positive, got {t}")
     if rebuild and op is not None:
-        raise ValueError("rebuild=True builds the operator itself; do not pass op")
+        raise InputError("rebuild=True builds the operator itself; do not pass op")
     vol0 = _check(mesh, boundary, preserve_volume)
     fixed = mesh.boundary_vertices if boundary == "fixed" else np.zeros(0, np.int64)
     free = np.setdiff1d(np.flatnonzero(mesh.referenced), fixed)
@@ -168,7 +312,7 @@ def implicit_smoothing(mesh: Mesh, t: float, iterations: int = 1, *, op: Operato
             current = op if op is not None and not rebuild else \
                 cotan_laplacian(Mesh(v.copy(), mesh.faces), mass="lumped")
             if current.n != mesh.n_vertices:
-                raise ValueError(f"op has {current.n} vertices, the mesh {mesh.n_vertices}")
+                raise InputError(f"op has {current.n} vertices, the mesh {mesh.n_vertices}")
             step = ImplicitHeatStep(current.stiffness, current.mass, t, free)
         v = _rescale(step(v), mesh.faces, vol0)
     return Mesh(v, mesh.faces)
@@ -183,16 +327,46 @@ def diffusion_smoothing(mesh: Mesh, t: float | None = None, *, op: Operator | No
     ``e^{−tλ_k}``), else spectrum-free by Krylov projection on ``op`` (default: cotangent
     Laplacian, FEM mass).  ``t=None`` picks the scale at the corner of the residual/energy
     curve over ``times`` (:func:`specgeo.kernels.heat.optimal_diffusion_scale`).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The shape to smooth.
+    t : float, optional
+        The diffusion time, finite and > 0, in squared mesh units; default the corner of
+        the residual/energy curve.
+    op : Operator, optional
+        The operator for the Krylov evaluation (ignored when ``basis`` is given).
+    basis : Basis, optional
+        Evaluate on this eigenbasis instead (truncated filter ``e^{−tλ}``).
+    times : array_like, optional
+        Candidate grid of the scale search when ``t`` is None (default: that of
+        :func:`~specgeo.kernels.heat.optimal_diffusion_scale`).
+    preserve_volume : bool, default False
+        Rescale about the centroid to the input volume (closed meshes).
+
+    Returns
+    -------
+    Mesh
+        The smoothed mesh (same faces).
+
+    Raises
+    ------
+    TypeError
+        ``mesh`` is not a Mesh.
+    InputError
+        ``t`` not finite and positive, an operator or basis of another vertex count, or
+        ``preserve_volume`` on an open mesh.
     """
     vol0 = _check(mesh, "free", preserve_volume)
     source = basis if basis is not None else (op if op is not None else cotan_laplacian(mesh))
     if source.n != mesh.n_vertices:
-        raise ValueError(f"operator/basis has {source.n} vertices, the mesh {mesh.n_vertices}")
+        raise InputError(f"operator/basis has {source.n} vertices, the mesh {mesh.n_vertices}")
     x = np.asarray(mesh.vertices)
     if t is None:
         t = optimal_diffusion_scale(source, x, times=times)[0]
     if not (np.isfinite(t) and t > 0):
-        raise ValueError(f"t must be finite and positive, got {t}")
+        raise InputError(f"t must be finite and positive, got {t}")
     if basis is not None:
         v = filter_coordinates(basis, heat(t), x)
     else:

@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._deprecation import deprecated_signature
 from ..errors import IndexFormatError, InputError, SpecgeoWarning
 from . import parallel
 from .evaluation import by_category, evaluate, plot_precision_recall
@@ -64,9 +65,30 @@ from .records import (BASIS_DEFAULTS, Record, _load_record, _meta, _reusable,  #
 class Index:
     """An index folder written by :func:`build_index` (see the module docstring).
 
-    ``names`` are the indexed shapes (relative paths), in order; ``failed`` maps the
-    shapes that could not be indexed to their error; ``stats`` (after a build) lists the
-    shapes ``computed``, ``reused`` and ``failed`` by that build."""
+    Parameters
+    ----------
+    path : str or Path
+        The index folder (it holds ``index.json`` and ``shapes/``).
+
+    Attributes
+    ----------
+    names : list of str
+        The indexed shapes (relative paths), in order.
+    failed : dict
+        ``{name: error}`` of the shapes that could not be indexed.
+    stats : dict
+        After a build: the shapes ``computed``, ``reused`` and ``failed`` by that build.
+    method, basis_params, method_params : str, dict, dict
+        The index's default method, its eigenbasis parameters (``k``, ``mass``) and the
+        stored method parameters.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``path`` holds no ``index.json``.
+    IndexFormatError
+        ``index.json`` is malformed or points outside the index.
+    """
 
     def __init__(self, path):
         self.path = Path(path)
@@ -105,11 +127,11 @@ class Index:
     def params(self, method: str | None = None, overrides: dict | None = None) -> dict:
         method = method or self.method
         if method not in METHODS:
-            raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+            raise InputError(f"method must be one of {METHODS}, got {method!r}")
         p = {**DEFAULTS[method], **(self.method_params.get(method, {}))}
         bad = set(overrides or {}) - set(p)
         if bad:
-            raise ValueError(f"unknown {method} parameter(s) {sorted(bad)}; "
+            raise InputError(f"unknown {method} parameter(s) {sorted(bad)}; "
                              f"known: {sorted(p)}")
         return {**p, **(overrides or {})}
 
@@ -158,7 +180,7 @@ class Index:
         method = method or self.method
         p = self.params(method, params)
         if int(top) != top or top < 1:
-            raise ValueError(f"top must be a positive integer, got {top}")
+            raise InputError(f"top must be a positive integer, got {top}")
         V, state = self.descriptors(method, params)
         if str(target) in self.names:
             i = self.names.index(str(target))
@@ -191,8 +213,9 @@ def _state_from_npz(z: dict) -> dict:
     return state
 
 
-def build_index(folder_or_list, out, method: str = "shapedna", workers: int | None = None,
-                scheduler: str | None = None, progress=None, *, k: int = BASIS_DEFAULTS["k"],
+@deprecated_signature(keyword_only=("method", "workers", "scheduler", "progress"))
+def build_index(folder_or_list, out, *, method: str = "shapedna", workers: int | None = None,
+                scheduler: str | None = None, progress=None, k: int = BASIS_DEFAULTS["k"],
                 mass: str = BASIS_DEFAULTS["mass"], params: dict | None = None,
                 retries: int = 2, security=None) -> Index:
     """Index the meshes of a folder or list file into the folder ``out`` (module docstring).
@@ -212,13 +235,13 @@ def build_index(folder_or_list, out, method: str = "shapedna", workers: int | No
     Returns the :class:`Index`; ``index.stats`` lists the shapes computed, reused and failed.
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
     if int(k) != k or k < 2:
-        raise ValueError(f"k must be an integer ≥ 2, got {k}")
+        raise InputError(f"k must be an integer ≥ 2, got {k}")
     params = {m: dict(v) for m, v in (params or {}).items()}
     for m, v in params.items():
         if m not in METHODS or set(v) - set(DEFAULTS[m]):
-            raise ValueError(f"params must map methods {METHODS} to known parameters; got "
+            raise InputError(f"params must map methods {METHODS} to known parameters; got "
                              f"{m!r}: {sorted(v)}")
     out = Path(out)
     (out / "shapes").mkdir(parents=True, exist_ok=True)
@@ -268,25 +291,80 @@ def build_index(folder_or_list, out, method: str = "shapedna", workers: int | No
     return index
 
 
-def query(index_path, mesh_path, top: int = 10, method: str | None = None) -> list[dict]:
-    """The ``top`` shapes of the index nearest to a mesh file or an indexed shape's name."""
+@deprecated_signature(keyword_only=("top", "method"))
+def query(index_path, mesh_path, *, top: int = 10, method: str | None = None) -> list[dict]:
+    """The ``top`` shapes of the index nearest to a mesh file or an indexed shape's name.
+
+    Parameters
+    ----------
+    index_path : str or Path
+        The index folder written by :func:`build_index`.
+    mesh_path : str or Path
+        A mesh file (its descriptor is computed with the index's parameters), or the name
+        of an indexed shape (left out of its own answer).
+    top : int, default 10
+        Number of answers, ≥ 1.
+    method : str, optional
+        Retrieval method (``shapedna``, ``gps``, ``bow``, ``bofg``); default the index's.
+
+    Returns
+    -------
+    list of dict
+        One per answer, nearest first: ``rank``, ``name``, ``distance``.
+
+    Raises
+    ------
+    InputError
+        An unknown method or a ``top`` that is not a positive integer.
+    IndexFormatError
+        The index is malformed or a shape file is unreadable.
+    """
     return Index(index_path).query(mesh_path, top, method)
 
 
-def retrieve(folder, labels=None, method: str = "shapedna", plot=None, *, index=None,
+@deprecated_signature(keyword_only=("method", "plot"))
+def retrieve(folder, labels=None, *, method: str = "shapedna", plot=None, index=None,
              workers: int | None = None, scheduler: str | None = None, progress=None,
              params: dict | None = None, k: int = BASIS_DEFAULTS["k"], security=None) -> dict:
     """Index a folder (in ``index``, else a temporary folder) and evaluate leave-one-out
     retrieval with the labels of ``labels`` (a CSV) or of the file names.
 
-    Returns a JSON-serializable dict: ``nn, first_tier, second_tier, dcg, map`` (means),
-    ``distance_matrix`` (list of lists), ``names``, ``labels``, ``recall``, ``precision``,
-    ``classes``, ``confusion``, ``failed`` and, when the CSV has a ``category`` column,
-    ``categories`` (the same statistics per robustness category).  ``plot`` writes the
-    precision–recall curves (overall and per category) to that PNG."""
+    Parameters
+    ----------
+    folder : str or Path
+        A folder of meshes or a list file, as for :func:`build_index`.
+    labels : str or Path, optional
+        A labels CSV (columns ``file``, ``label``, optionally ``category``; see
+        :mod:`specgeo.retrieval.labels`); default the label of each file name
+        (:func:`~specgeo.retrieval.labels.label_from_name`).
+    method : str, default "shapedna"
+        Retrieval method (``shapedna``, ``gps``, ``bow``, ``bofg``).
+    plot : str or Path, optional
+        A PNG to write the precision–recall curves to (overall and per category).
+    index : str or Path, optional
+        Keep the index in this folder (reused by a later call) instead of a temporary one.
+    workers, scheduler, progress, k, security
+        As for :func:`build_index`.
+    params : dict, optional
+        ``{parameter: value}`` of ``method``, overriding :data:`DEFAULTS`.
+
+    Returns
+    -------
+    dict
+        JSON-serializable: ``nn, first_tier, second_tier, dcg, map`` (means),
+        ``distance_matrix`` (list of lists), ``names``, ``labels``, ``recall``,
+        ``precision``, ``classes``, ``confusion``, ``failed`` and, when the CSV has a
+        ``category`` column, ``categories`` (the same statistics per robustness category).
+
+    Raises
+    ------
+    InputError
+        An unknown method or parameter, or no shape of ``folder`` could be indexed.
+    """
 
     with tempfile.TemporaryDirectory() as tmp:
-        idx = build_index(folder, index or tmp, method, workers, scheduler, progress, k=k,
+        idx = build_index(folder, index or tmp, method=method, workers=workers,
+                          scheduler=scheduler, progress=progress, k=k,
                           params=params and {method: params}, security=security)
         if not idx.names:
             raise InputError(f"{folder}: no shape could be indexed ({len(idx.failed)} failed)")
