@@ -228,30 +228,16 @@ def test_the_deprecation_helper():
 
 
 # ------------------------------------------------------------------ docstrings
-#: modules (or packages) whose public callables lack a numpydoc ``Parameters`` section (an
-#: ``Attributes`` section for result dataclasses and named tuples): the files other helpers'
-#: branches are editing (issue 15 item 5); the list only shrinks
-NUMPYDOC_PENDING = {
-    "specgeo.mesh.intrinsic", "specgeo.distances.heat_geodesic",
-    "specgeo.correspondence.partial",
-}
-
-
-def _pending(module: str) -> bool:
-    return module in NUMPYDOC_PENDING or any(module.startswith(p + ".")
-                                              for p in NUMPYDOC_PENDING if p != "specgeo")
-
-
 def test_every_public_callable_has_a_docstring():
     missing = [name for name, obj in EXPORTS.items() if not inspect.getdoc(obj)]
     assert not missing, missing
 
 
-def test_numpydoc_parameters_where_done():
+def test_numpydoc_parameters_everywhere():
+    """Every public callable that takes arguments has a numpydoc ``Parameters`` section (an
+    ``Attributes`` section for result dataclasses and named tuples)."""
     bad = []
     for name, obj, sig in _functions():
-        if _pending(obj.__module__):
-            continue
         record = dataclasses.is_dataclass(obj) or (inspect.isclass(obj) and issubclass(obj, tuple)
                                                     and hasattr(obj, "_fields"))
         section = "Attributes|Parameters" if record else "Parameters"
@@ -259,14 +245,6 @@ def test_numpydoc_parameters_where_done():
         if takes and not re.search(rf"^({section})\n-{{10}}", inspect.getdoc(obj) or "", re.M):
             bad.append(name)
     assert not bad, "no numpydoc Parameters section:\n" + "\n".join(bad)
-    documented = {obj.__module__ for obj in EXPORTS.values() if not _pending(obj.__module__)}
-    assert {"specgeo.descriptors.hks", "specgeo.correspondence.pipeline",
-            "specgeo.correspondence.maps", "specgeo.inverse.hearing", "specgeo.retrieval.labels",
-            "specgeo.processing.compression", "specgeo.processing.symmetry",
-            "specgeo.viz.render", "specgeo.viz.compare"} <= documented
-    for entry in NUMPYDOC_PENDING:                # the allow-list only shrinks
-        assert any(obj.__module__ == entry or obj.__module__.startswith(entry + ".")
-                   for obj in EXPORTS.values()), f"{entry}: nothing pending, remove it"
 
 
 # ------------------------------------------------------------------ errors

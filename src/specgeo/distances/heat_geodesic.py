@@ -77,7 +77,19 @@ def face_gradient(mesh: Mesh) -> sp.csr_matrix:
     f in a 2-D frame of that face (corner 0 at the origin, corner 1 on the x axis), laid out
     from the squared edge lengths only.  Degenerate faces get zero rows.
 
-    ``Gᵀ diag(A ⊗ 1₂) G`` is the cotangent stiffness (both are ``∫ ∇φ_i · ∇φ_j``)."""
+    ``Gᵀ diag(A ⊗ 1₂) G`` is the cotangent stiffness (both are ``∫ ∇φ_i · ∇φ_j``).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The triangulation; its ``face_lengths`` (an intrinsic triangulation) are used when
+        present, else the lengths of its embedded edges.
+
+    Returns
+    -------
+    (2m, n) scipy.sparse.csr_matrix
+        G, with m faces and n vertices.
+    """
     sq = mesh.squared_edge_lengths
     area = mesh.face_areas
     ok = area > 1e-12 * sq.max(axis=1)
@@ -366,7 +378,33 @@ def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
                   mass: str = "lumped", boundary: str = "neumann",
                   robust: bool = False, intrinsic: bool = True) -> np.ndarray:
     """One-shot heat-method distances to the nearest source (see
-    :class:`HeatGeodesicSolver`, which reuses its factorizations for many queries)."""
+    :class:`HeatGeodesicSolver`, which reuses its factorizations for many queries).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The surface.
+    sources : int or sequence of int
+        Source vertices (the distance is to the nearest).
+    t, m, mass, boundary, robust, intrinsic
+        As in :class:`HeatGeodesicSolver`: the heat time (default ``m h²``), its factor,
+        the mass kind, the boundary condition of the heat step (``"neumann"`` default),
+        the tufted heat step only, and the intrinsic Delaunay triangulation (default).
+
+    Returns
+    -------
+    (n,) float array
+        Distances, 0 at the sources, in the mesh's units.
+
+    Raises
+    ------
+    SourceError
+        a source out of range, unreferenced or on a Dirichlet boundary.
+    HeatTimeError
+        a heat time at which the computed heat underflows or has no gradient left.
+    ValueError
+        an unknown ``mass`` or ``boundary``.
+    """
     return HeatGeodesicSolver(mesh, t=t, m=m, mass=mass, boundary=boundary,
                               robust=robust, intrinsic=intrinsic)(sources)
 
@@ -385,6 +423,22 @@ def varadhan_distance(source, p, t: float, normalize: bool = False) -> np.ndarra
     :func:`specgeo.kernels.rational.rational_heat`).  Where the evaluated kernel is not
     positive (underflow far from p, truncation ringing) the distance is ``inf`` and a
     :class:`~specgeo.errors.SpecgeoWarning` says how often.
+
+    Parameters
+    ----------
+    source : Basis or Operator
+        The truncated spectrum, or the operator for the spectrum-free heat kernel.
+    p : int
+        The vertex the distances are measured from.
+    t : float
+        The heat time (> 0; units of length²).
+    normalize : bool
+        Divide the kernel by ``K_t(p, p)`` first.
+
+    Returns
+    -------
+    (n,) float array
+        Distances (``inf`` where the kernel is not positive).
     """
     if not isinstance(source, (Basis, Operator)):
         raise TypeError(f"source must be a Basis or an Operator, got {type(source).__name__}")

@@ -55,6 +55,16 @@ def check_metric(mesh: Mesh) -> float:
     """The mean edge length of ``mesh``, after checking that its squared edge lengths are
     finite and not all zero (the metric every intrinsic quantity is computed from).
 
+    Parameters
+    ----------
+    mesh : Mesh
+        The triangulation (its ``face_lengths`` when present, else its vertex positions).
+
+    Returns
+    -------
+    float
+        The mean edge length h.
+
     Raises
     ------
     MeshError
