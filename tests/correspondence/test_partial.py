@@ -23,7 +23,7 @@ from specgeo.correspondence.partial import (
     submesh,
 )
 from specgeo.datasets import rectangle_eigenvalues, tube_poses
-from specgeo.errors import PartialShapeError
+from specgeo.errors import PartialShapeError, SpecgeoWarning
 from specgeo.correspondence.evaluation import region_iou
 from specgeo.mesh import write_mesh
 
@@ -155,6 +155,10 @@ def test_bad_input(cut_pair):
         match_partial(full, part, K)
     with pytest.raises(PartialShapeError, match="too few"):
         match_partial(submesh(full, np.arange(40))[0], full, K)
+    # the part in millimetres, the full shape in metres: area ratio ~1e-7, not a silent
+    # rank-1 map
+    with pytest.raises(PartialShapeError, match="different units"):
+        match_partial(sg.Mesh(part.vertices * 1e-3, part.faces), full, K)
     with pytest.raises(ValueError, match="k_init"):
         match_partial(part, full, K, k_init=K + 1)
     with pytest.raises(ValueError, match="no face"):
@@ -208,7 +212,8 @@ def test_cli_partial_writes_map_region_and_json(files, flag, cut_pair):
     assert 0 <= region.min() and region.max() <= 1
 
 
-def test_cli_partial_bad_input(files, tmp_path):
+def test_cli_partial_bad_input(files, tmp_path, cut_pair):
+    part = cut_pair[0]
     d = files
     code, text = run("match", d / "full.off", d / "part.off", "--partial", "--out",
                      tmp_path / "m.txt", "-k", K, "--json")
@@ -220,9 +225,24 @@ def test_cli_partial_bad_input(files, tmp_path):
     code, text = run("match", d / "part.off", d / "full.off", "--partial", "--landmarks",
                      tmp_path / "lm.txt", "--out", tmp_path / "m.txt", "-k", K, "--json")
     assert code == 2 and "--landmarks" in text
+    write_mesh(tmp_path / "part_mm.off", sg.Mesh(part.vertices * 1e-3, part.faces))
+    code, text = run("match", tmp_path / "part_mm.off", d / "full.off", "--out",
+                     tmp_path / "m.txt", "-k", K)
+    assert code == 2 and "different units" in text
     bad = (d / "part.off").read_text().splitlines()
     bad[2] = "nan 0 0"                                       # the first vertex line
     (tmp_path / "nan.off").write_text("\n".join(bad) + "\n")
     code, text = run("match", tmp_path / "nan.off", d / "full.off", "--partial", "--out",
                      tmp_path / "m.txt", "-k", K)
     assert code == 2 and "non-finite" in text
+
+
+def test_cli_warns_when_a_part_is_given_in_larger_units(files, tmp_path, cut_pair):
+    """SRC with a cut, 1e6× TGT's area: matched as whole shapes (it cannot be a part), with a
+    warning that names the units."""
+    part = cut_pair[0]
+    write_mesh(tmp_path / "part_big.off", sg.Mesh(part.vertices * 1e3, part.faces))
+    with pytest.warns(SpecgeoWarning, match="same units"):
+        code, text = run("match", tmp_path / "part_big.off", files / "full.off", "--out",
+                         tmp_path / "m.txt", "-k", K, "--method", "fmap", "--json")
+    assert code == 0 and json.loads(text)["partial"] is False

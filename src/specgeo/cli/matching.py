@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 import click
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, SpecgeoWarning
 from ..io_safety import atomic_write
 from ._app import (_emit, _operator_options, _Progress, build_operator, cache_option, main,
                    render_path, writes)
@@ -219,15 +220,22 @@ def match(src, tgt, method, k, k_init, landmarks, gt, samples, geodesic, symmetr
 def _partial_mode(partial, region, shapes) -> dict:
     """``--partial`` / ``--no-partial`` / automatic (:func:`~specgeo.correspondence.partial.
     is_partial_pair`): the JSON keys ``partial`` and ``area_ratio``."""
-    from ..correspondence.partial import area_ratio, is_partial_pair
+    from ..correspondence.partial import AUTO_PARTIAL_RATIO, area_ratio, is_partial_pair
 
     use = is_partial_pair(*shapes) if partial is None else partial
+    ratio = float(shapes[0].area / shapes[1].area)
+    if partial is None and not use and ratio > 1 / AUTO_PARTIAL_RATIO and \
+            len(shapes[0].boundary_edges) > 0:
+        warnings.warn(f"SRC has a boundary and {ratio:.3g}× the area of TGT: matched as whole "
+                      "shapes; if SRC is a part of TGT, give both in the same units (a partial "
+                      "match needs their area ratio) and add --partial", SpecgeoWarning,
+                      stacklevel=2)
     if region and not use:
         raise InputError("--region is the region of a partial match: add --partial (SRC "
                          "must be a part of TGT)")
     if use:
         area_ratio(*shapes)                      # a "part" larger than TGT: one-line error
-    return {"partial": bool(use), "area_ratio": float(shapes[0].area / shapes[1].area)}
+    return {"partial": bool(use), "area_ratio": ratio}
 
 
 def _match_partial(shapes, k, k_init, laplacian, mass, boundary, region, report, as_json):

@@ -78,6 +78,11 @@ AREA_TOLERANCE = 0.02
 #: :func:`is_partial_pair` takes a pair for part → full below this area ratio
 AUTO_PARTIAL_RATIO = 0.8
 
+#: :func:`area_ratio` refuses parts smaller than this share of the full shape: their slanted
+#: rank is about ``k · ratio`` eigenfunctions (1 of 100 at this bound), too few to locate
+#: them; a smaller ratio almost always means two shapes in different units
+MIN_PART_RATIO = 0.01
+
 #: the initial maps of :func:`match_partial`
 INITS = ("landmarks", "pfm")
 
@@ -124,17 +129,34 @@ class PartialMatch:
 
 
 def area_ratio(part: Mesh, full: Mesh) -> float:
-    """``area(part) / area(full)``, at most 1.
+    """``area(part) / area(full)``, at most 1.  The two shapes must be in the same units.
+
+    Parameters
+    ----------
+    part, full : Mesh
+        The part and the full shape.
+
+    Returns
+    -------
+    float
+        The ratio, in [:data:`MIN_PART_RATIO`, 1].
 
     Raises
     ------
     PartialShapeError
-        if the part is larger than the full shape by more than :data:`AREA_TOLERANCE`.
+        if the part is larger than the full shape by more than :data:`AREA_TOLERANCE`, or
+        smaller than :data:`MIN_PART_RATIO` of it (different units, or too small a part).
     """
     ratio = float(part.area) / float(full.area)
     if not ratio <= 1.0 + AREA_TOLERANCE:
         raise PartialShapeError(f"the part has {ratio:.3g}× the area of the full shape; a part "
-                                "must be smaller (are the two shapes swapped?)")
+                                "must be smaller (are the two shapes swapped, or in different "
+                                "units?)")
+    if not ratio >= MIN_PART_RATIO:
+        raise PartialShapeError(f"the part has {ratio:.3g} of the full shape's area, below "
+                                f"{MIN_PART_RATIO:g}: too small to locate with spectral maps, or "
+                                "the two shapes are in different units (give them in the same "
+                                "units)")
     return min(ratio, 1.0)
 
 
