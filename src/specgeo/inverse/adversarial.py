@@ -54,7 +54,7 @@ import torch
 
 from ..errors import InputError
 from ..mesh.core import Mesh
-from ..operators import cotan_laplacian
+from ..operators import cotan_laplacian, mass_matrix
 from ..retrieval import shapedna as dna
 from ..spectrum import eigenbasis
 from .spectra import SpectralProblem
@@ -171,7 +171,7 @@ def relative_displacement(mesh: Mesh, perturbed: Mesh, *, mass: str = "fem") -> 
     if perturbed.n_vertices != mesh.n_vertices:
         raise InputError(f"vertex counts differ: {mesh.n_vertices} and {perturbed.n_vertices}")
     d = perturbed.vertices - mesh.vertices
-    B = cotan_laplacian(mesh, mass=mass).mass
+    B = mass_matrix(mesh, mass)
     return float(np.sqrt(max(np.einsum("ij,ij->", d, B @ d), 0.0)) / mesh.area)
 
 
