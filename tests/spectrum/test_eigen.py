@@ -41,7 +41,9 @@ def test_no_copy_of_a_repeated_eigenvalue_is_missed(method):
 def test_basis_is_orthonormal_with_tiny_residuals(op, method):
     b = eigenbasis(op, 30, method=method)
     assert b.orthonormality_error() < 1e-12
-    assert b.info["max_residual"] < 1e-12  # backward error, see Basis.residuals
+    # backward error (Basis.residuals): ARPACK to machine precision; the block Lanczos stops
+    # at a Ritz residual of 1e-9, i.e. a backward error ~1e-10 (the goal: 1e-8)
+    assert b.info["max_residual"] < (1e-12 if method == "arpack" else 1e-9)
     assert np.all(np.diff(b.eigenvalues) >= 0)
 
 

@@ -51,19 +51,14 @@ _NEXT = np.array([1, 2, 0])
 _PREV = np.array([2, 0, 1])
 
 
-def check_metric(mesh: Mesh) -> float:
-    """The mean edge length of ``mesh``, after checking that its squared edge lengths are
-    finite and not all zero (the metric every intrinsic quantity is computed from).
+def check_metric(mesh: Mesh) -> None:
+    """Check that the squared edge lengths of ``mesh`` are finite and not all zero (the
+    metric every intrinsic quantity is computed from) and that some face has an area.
 
     Parameters
     ----------
     mesh : Mesh
         The triangulation (its ``face_lengths`` when present, else its vertex positions).
-
-    Returns
-    -------
-    float
-        The mean edge length h.
 
     Raises
     ------
@@ -75,20 +70,21 @@ def check_metric(mesh: Mesh) -> float:
         raise MeshError("mesh has no faces")
     with np.errstate(over="ignore", under="ignore"):
         sq = mesh.squared_edge_lengths
-        h = mesh.mean_edge_length
-    if not np.isfinite(sq).all() or not np.isfinite(h):
-        raise MeshError(f"edge lengths overflow in double precision (mean edge length {h:.3g}):"
-                        " rescale the mesh, e.g. to unit area, before computing with it")
-    if not h > 0:
+    # finite squared lengths ⇔ a finite mean edge length; some positive ⇔ a positive one
+    # (checked on sq: the mean itself needs the unique edges, a sort)
+    if not np.isfinite(sq).all():
+        raise MeshError("edge lengths overflow in double precision: rescale the mesh, e.g. "
+                        "to unit area, before computing with it")
+    if not (sq > 0).any():
         if mesh.face_lengths is None and np.ptp(mesh.vertices[mesh.referenced], axis=0).any():
             raise MeshError("squared edge lengths underflow to 0 in double precision "
                             "(coordinates too small): rescale the mesh, e.g. to unit area")
         raise MeshError("all edges have zero length (coincident vertices): the mesh has no "
                         "metric to compute with")
     if not (mesh.face_areas > 0).any():
-        raise MeshError(f"every face has zero area (mean edge length {h:.3g}; squared lengths "
-                        "may underflow): rescale the mesh, e.g. to unit area")
-    return float(h)
+        raise MeshError(f"every face has zero area (mean edge length "
+                        f"{mesh.mean_edge_length:.3g}; squared lengths may underflow): rescale "
+                        "the mesh, e.g. to unit area")
 
 
 def _areas(l: np.ndarray) -> np.ndarray:
@@ -297,7 +293,8 @@ def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool =
         raise TypeError(f"mesh must be a Mesh, got {type(mesh).__name__}")
     if not (np.isfinite(mollify_factor) and mollify_factor >= 0):
         raise ValueError(f"mollify_factor must be finite and >= 0, got {mollify_factor}")
-    h = check_metric(mesh)
+    check_metric(mesh)
+    h = mesh.mean_edge_length
     lengths, _ = mollify(np.sqrt(mesh.squared_edge_lengths), h, mollify_factor)
     faces, lengths, _, kept = flip_to_delaunay(mesh.faces, lengths, mesh.n_vertices)
     if kept and warn:

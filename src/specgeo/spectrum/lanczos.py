@@ -50,11 +50,18 @@ def settings(k: int) -> tuple[int, float]:
     return next((b, f) for below, b, f in SETTINGS if below is None or k < below)
 
 
-def _b_orthonormalize(w: np.ndarray, B) -> tuple[np.ndarray, np.ndarray]:
-    """``w = q r`` with ``qᵀ B q = I``, r upper triangular (Cholesky QR, twice for accuracy)."""
+def _b_orthonormalize(w: np.ndarray, B, bw: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``w = q r`` with ``qᵀ B q = I``, r upper triangular (Cholesky QR, twice for accuracy).
+
+    ``bw`` is ``B w`` if the caller has it (to round-off: the first pass only needs the Gram
+    matrix approximately, the second recomputes ``B q`` exactly).  Returns ``(q, r, B q)``.
+    """
     r_total = np.eye(w.shape[1])
-    for _ in range(2):
-        g = w.T @ (B @ w)
+    for step in range(2):
+        if bw is None or step == 1:
+            bw = B @ w
+        g = w.T @ bw
         try:
             r = sla.cholesky(0.5 * (g + g.T), lower=False)
         except np.linalg.LinAlgError:
@@ -62,13 +69,26 @@ def _b_orthonormalize(w: np.ndarray, B) -> tuple[np.ndarray, np.ndarray]:
         d = np.abs(np.diag(r))
         if d.min() <= 1e-10 * d.max():
             raise ConvergenceError("block Lanczos: the Krylov block lost rank")
-        w = w @ sla.solve_triangular(r, np.eye(len(r)), lower=False)  # w r⁻¹ (tiny inverse)
+        r_inv = sla.solve_triangular(r, np.eye(len(r)), lower=False)  # tiny inverse
+        w, bw = w @ r_inv, bw @ r_inv
         r_total = r @ r_total
-    return w, r_total
+    return w, r_total, bw
+
+
+def _check_interval(j: int, n: int, b: int) -> int:
+    """Blocks between two convergence checks of a basis of j vectors.
+
+    A check (the eigendecomposition of the j × j projected matrix: LAPACK's ``syevd``
+    measured at ~5e-10·j³ s, one thread) is made about as often as it costs a quarter of
+    the block steps in between (each ~4·n·j·b flops of re-orthogonalization at ~15 GFlop/s,
+    plus the solve), so the basis stops growing within a few blocks of convergence instead
+    of at the end of the restart cycle.
+    """
+    return max(1, int(np.ceil(8 * j * j / (n * b))))
 
 
 def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None,
-                  basis_size: int | None = None, keep: int | None = None, tol: float = 1e-10,
+                  basis_size: int | None = None, keep: int | None = None, tol: float = 1e-9,
                   max_restarts: int = 50, seed: int = 0, callback=None):
     """The ``k`` eigenpairs of ``L x = λ B x`` nearest σ (see module docstring).
 
@@ -87,35 +107,41 @@ def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None
     rng = np.random.default_rng(seed)
     Q = np.empty((n, cap), order="F")
     H = np.zeros((cap, cap))
-    Q[:, :b], _ = _b_orthonormalize(rng.standard_normal((n, b)), B)
-    j, cur, local = b, (0, b), 0
+    Q[:, :b], _, bq = _b_orthonormalize(rng.standard_normal((n, b)), B)
+    j, cur, local, since_check = b, (0, b), 0, 0
     for restart in range(max_restarts + 1):
         while True:
             s, e = cur
-            w = solve(B @ Q[:, s:e])
+            w = solve(bq)  # bq = B Q[:, s:e], kept from the block's orthonormalization
             coef = np.zeros((j, e - s))
             # the block recurrence (projection on the previous and current blocks), then one
-            # full re-orthogonalization pass: "twice is enough" (Giraud et al. 2005)
+            # full re-orthogonalization pass: "twice is enough" (Giraud et al. 2005); three
+            # products with B per block in all (the last pass's B w is exact to round-off)
             for start in (local, 0):
-                c = Q[:, start:j].T @ (B @ w)
+                bw = B @ w
+                c = Q[:, start:j].T @ bw
                 w -= Q[:, start:j] @ c
                 coef[start:] += c
             H[:j, s:e] = coef
-            w, r = _b_orthonormalize(w, B)
-            if j + (e - s) > cap:
+            w, r, bq = _b_orthonormalize(w, B, bw)
+            full = j + (e - s) > cap
+            since_check += 1
+            if full or (j >= p and since_check >= _check_interval(j, n, b)):
+                since_check = 0
+                theta, S = np.linalg.eigh(0.5 * (H[:j, :j] + H[:j, :j].T))
+                order = np.argsort(-np.abs(theta), kind="stable")  # largest |θ| ↔ λ nearest σ
+                theta, S = theta[order], S[:, order]
+                resid = np.linalg.norm(r @ S[s:e], axis=0)
+                converged = resid[:k] <= tol * np.abs(theta[:k])
+                if callback is not None:
+                    callback(int(converged.sum()))
+                if np.all(converged):
+                    vecs = Q[:, :j] @ S[:, :k]
+                    return sigma + 1.0 / theta[:k], vecs, restart
+            if full:
                 break
             Q[:, j:j + b], H[j:j + b, s:e] = w, r
             cur, local, j = (j, j + b), s, j + b
-        theta, S = np.linalg.eigh(0.5 * (H[:j, :j] + H[:j, :j].T))
-        order = np.argsort(-np.abs(theta), kind="stable")  # largest |θ| ↔ λ nearest σ
-        theta, S = theta[order], S[:, order]
-        resid = np.linalg.norm(r @ S[s:e], axis=0)
-        converged = resid[:k] <= tol * np.abs(theta[:k])
-        if callback is not None:
-            callback(int(converged.sum()))
-        if np.all(converged):
-            vecs = Q[:, :j] @ S[:, :k]
-            return sigma + 1.0 / theta[:k], vecs, restart
         # thick restart: p Ritz vectors + the residual block (in row chunks: no n×p temporary)
         for r0 in range(0, n, ROWS):
             Q[r0:r0 + ROWS, :p] = Q[r0:r0 + ROWS, :j] @ S[:, :p]
