@@ -81,9 +81,9 @@ DATA = REPO.parent / "shared" / "data"
 DEFAULT_DATA = ("selfsymm/177.off", "tosca/cat10.off", "pyfm_cat_lion/cat-00.off",
                 "faust/tr_reg_000.off")
 PEERS = ("lapy-lu", "lapy-cholmod", "pyfmaps", "robust-eigsh", "robust-eigsh-cholespy")
-OURS = ("specgeo", "specgeo-lumped", "specgeo-arpack")
+OURS = ("specgeo", "specgeo-lumped", "specgeo-arpack", "specgeo-lanczos")
 METHODS = OURS + PEERS
-MASS = {"specgeo": "fem", "specgeo-lumped": "lumped", "specgeo-arpack": "fem",
+MASS = {"specgeo": "fem", "specgeo-lumped": "lumped", "specgeo-arpack": "fem", "specgeo-lanczos": "fem",
         "lapy-lu": "fem", "lapy-cholmod": "fem", "pyfmaps": "lumped",
         "robust-eigsh": "lumped*", "robust-eigsh-cholespy": "lumped*"}
 REF = {"fem": "specgeo", "lumped": "specgeo-lumped", "lumped*": "specgeo-lumped"}
@@ -237,6 +237,7 @@ def make_call(method, v, f, k, sigma):
         "specgeo": lambda: run_specgeo(v, f, k, "fem"),
         "specgeo-lumped": lambda: run_specgeo(v, f, k, "lumped"),
         "specgeo-arpack": lambda: run_specgeo(v, f, k, "fem", "arpack"),
+        "specgeo-lanczos": lambda: run_specgeo(v, f, k, "fem", "lanczos"),
         "lapy-lu": lambda: run_lapy(v, f, k, sigma, False),
         "lapy-cholmod": lambda: run_lapy(v, f, k, sigma, True),
         "pyfmaps": lambda: run_pyfmaps(v, f, k),

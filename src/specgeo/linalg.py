@@ -12,9 +12,12 @@ positive definite matrices it uses a supernodal Cholesky factorization (CHOLMOD,
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from threadpoolctl import ThreadpoolController
 
 from .errors import ConvergenceError
 
@@ -123,3 +126,22 @@ def inertia(matrix) -> int:
         raise ConvergenceError("inertia: no LDLᵀ without off-diagonal pivoting (a zero or "
                                "non-finite pivot); move the shift")
     return int(np.count_nonzero(d < 0))
+
+
+@functools.cache
+def _blas_controller() -> ThreadpoolController:
+    return ThreadpoolController()  # inspecting the loaded BLAS libraries costs ~1 ms: once
+
+
+def single_blas_thread():
+    """A context manager that limits BLAS to one thread (threadpoolctl), in ~50 µs.
+
+    For thin dense products and small dense solves, where idle BLAS threads only spin on
+    the other cores (and slow the sparse products running beside them).
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        Restores the previous thread counts on exit.
+    """
+    return _blas_controller().limit(limits=1, user_api="blas")

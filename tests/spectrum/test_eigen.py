@@ -10,6 +10,7 @@ from specgeo.errors import ConvergenceError, SpecgeoWarning
 from specgeo.mesh.core import Mesh
 from specgeo.operators import cotan_laplacian, graph_laplacian
 from specgeo.spectrum import Basis, eigenbasis, fix_signs
+from specgeo.spectrum.lanczos import settings
 
 
 @pytest.fixture(scope="module")
@@ -191,7 +192,8 @@ def test_progress_bar_and_solve_counts(op, method, capsys):
     shown = eigenbasis(op, 20, method=method, progress=True)
     assert np.allclose(quiet.eigenvalues, shown.eigenvalues, rtol=1e-12, atol=1e-12)
     assert shown.info["n_solves"] > 20 and quiet.info["n_solves"] > 20
-    if method == "lanczos":  # seeded; block solves of 8 right-hand sides
-        assert shown.info["n_solves"] == quiet.info["n_solves"] == 8 * shown.info["solve_calls"]
+    if method == "lanczos":  # seeded; block solves of b right-hand sides
+        b, _ = settings(20)
+        assert shown.info["n_solves"] == quiet.info["n_solves"] == b * shown.info["solve_calls"]
     assert capsys.readouterr().out == ""  # the bar (shown after 2 s) goes to stderr only
     assert eigenbasis(op, 20, method="dense").info["n_solves"] == 0

@@ -41,11 +41,10 @@ import numpy as np
 import torch
 from scipy.optimize import minimize_scalar
 from scipy.spatial.distance import directed_hausdorff
-from threadpoolctl import threadpool_limits
 
 from .._deprecation import deprecated_signature
 from ..errors import InputError, MeshError, OperatorError, SpectrumError
-from ..linalg import factorize
+from ..linalg import factorize, single_blas_thread
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -335,7 +334,7 @@ def _target(target, k, mass: str, boundary: str) -> np.ndarray:
     if isinstance(target, Mesh):
         if k is None:
             raise InputError("k is required when the target is a mesh")
-        with threadpool_limits(1, user_api="blas"):
+        with single_blas_thread():
             target = eigenbasis(cotan_laplacian(target, mass=mass, boundary=boundary),
                                 k).eigenvalues
     mu = np.asarray(target, dtype=np.float64).ravel()
@@ -362,7 +361,7 @@ def _misfit_weights(weights, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _rescaled(mesh: Mesh, problem: SpectralProblem, mu, use) -> Mesh:
     """The mesh scaled by the least-squares factor s with ``λ/s² ≈ μ``."""
-    with threadpool_limits(1, user_api="blas"):
+    with single_blas_thread():
         lam0 = eigenbasis(problem.operator(mesh.vertices), len(mu)).eigenvalues
     r = lam0[use] / mu[use]
     s = float(np.sqrt(np.sum(r * r) / np.sum(r)))

@@ -54,10 +54,10 @@ from pathlib import Path
 import numpy as np
 import torch
 from scipy.spatial.distance import directed_hausdorff
-from threadpoolctl import threadpool_limits
 
 from ..errors import InputError, MeshError, SpecgeoWarning, SpectrumError
 from ..io_safety import atomic_path, atomic_write
+from ..linalg import single_blas_thread
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -93,7 +93,7 @@ def family_spectra(vertices, faces, k: int, *, mass: str = "fem",
     bar = _bar(len(vertices), "spectra", progress)
     rows, n_zero = [], None
     for v in vertices:
-        with threadpool_limits(1, user_api="blas"):  # a small dense solve is slower threaded
+        with single_blas_thread():  # a small dense solve is slower threaded
             op = cotan_laplacian(Mesh(v, faces), mass=mass, boundary=boundary)
             if n_zero is None:
                 lam = eigenbasis(op, k + 1).eigenvalues

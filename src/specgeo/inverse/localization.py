@@ -43,10 +43,10 @@ import numpy as np
 import scipy.sparse as sp
 import torch
 from scipy.sparse.csgraph import dijkstra
-from threadpoolctl import threadpool_limits
 
 from .._deprecation import deprecated_signature
 from ..errors import InputError
+from ..linalg import single_blas_thread
 from ..mesh.core import Mesh
 from ..operators import cotan_laplacian
 from ..spectrum import eigenbasis
@@ -146,7 +146,7 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
     """
     t0 = time.perf_counter()
     if isinstance(part, Mesh):
-        with threadpool_limits(1, user_api="blas"):
+        with single_blas_thread():
             mu = eigenbasis(cotan_laplacian(part, mass=mass, boundary="dirichlet"),
                             k).eigenvalues
         area = part.area if area is None else area
@@ -193,7 +193,7 @@ def localize(full: Mesh, part, k: int = 20, *, area: float | None = None,
             raise InputError(f"init must be (n,) = ({full.n_vertices},) in [0, 1]")
         scores = []
     else:
-        with threadpool_limits(1, user_api="blas"):
+        with single_blas_thread():
             phi = eigenbasis(op, modes + 1).eigenvectors
         regions = _balls(full, b, area, n_balls) + _level_sets(phi, b, area)
         with torch.no_grad():

@@ -30,9 +30,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import torch
-from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
+from ..linalg import single_blas_thread
 from ..mesh.core import Mesh
 from ..operators.base import Operator
 from ..spectrum import eigenbasis
@@ -247,7 +247,7 @@ class _SparseEigenvalues(torch.autograd.Function):
     def forward(ctx, lv, bv, pattern, k, cluster_tol):
         rl, cl, rb, cb, n, mass = pattern
         op = _operator(rl, cl, lv.detach().numpy(), rb, cb, bv.detach().numpy(), n, mass)
-        with threadpool_limits(1, user_api="blas"):  # small dense solves: threads only spin
+        with single_blas_thread():  # small dense solves: threads only spin
             basis = eigenbasis(op, k)
         ctx.pattern, ctx.tol = pattern, cluster_tol
         ctx.lam, ctx.phi = basis.eigenvalues, basis.eigenvectors

@@ -29,22 +29,14 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from threadpoolctl import threadpool_limits
 
 from ..errors import ConvergenceError, InputError
-from ..linalg import factorize
+from ..linalg import factorize, single_blas_thread
 from ..operators.base import Operator
 from .basis import Basis
 from .lanczos import block_lanczos
 
 DENSE_LIMIT = 1500
-# auto: ARPACK below these k, block Lanczos from them (whole build + solve, CPU time, one BLAS
-# thread, interleaved with lapy and pyfmaps: benchmarks/README.md).  Below 20k vertices
-# ARPACK (guard band included) won at k = 20 and on two of three meshes at k = 100,
-# Lanczos at k = 200 everywhere (1.2–1.5×); at 40k–160k Lanczos already won at k = 100.
-LANCZOS_FROM_K = 80
-LANCZOS_FROM_K_SMALL = 150  # meshes of fewer than SMALL_MESH free vertices
-SMALL_MESH = 20000
 METHODS = ("auto", "lanczos", "arpack", "dense")
 
 
@@ -195,7 +187,7 @@ def _solve_iterative(L, B, k, method, sigma, tol, maxiter, ncv, backend, solves)
     converged = None if bar is None else (lambda c: bar.set_postfix(converged=f"{c}/{want}"))
     # one BLAS thread: the blocks are thin, and idle OpenBLAS threads spinning on the second
     # core slow the sparse products down by more than threading gains
-    with threadpool_limits(1, user_api="blas"):
+    with single_blas_thread():
         vals, vecs, _ = block_lanczos(L, B, want, sigma, solves,
                                       tol=tol or 1e-9, max_restarts=maxiter,
                                       callback=converged)
@@ -210,11 +202,11 @@ def eigenbasis(op: Operator, k: int, *, method: str = "auto", sigma: float | Non
 
     Parameters
     ----------
-    method : ``"auto"`` (dense up to 1500 free vertices; else ``"arpack"`` for
-        k < 80, or k < 150 on fewer than 20 000 free vertices, and ``"lanczos"`` above,
-        whose block and basis sizes follow :data:`specgeo.spectrum.lanczos.SETTINGS`: a
-        decision table measured in benchmarks/README.md), ``"lanczos"`` (block Lanczos,
-        :mod:`~specgeo.spectrum.lanczos`), ``"arpack"`` (SciPy's eigsh), ``"dense"``.
+    method : ``"auto"`` (dense up to 1500 free vertices, else ``"lanczos"``, whose block
+        and basis sizes follow :data:`specgeo.spectrum.lanczos.SETTINGS`: measured in
+        benchmarks/README.md to be at least as fast as ARPACK for every k from 20 to 500),
+        ``"lanczos"`` (block Lanczos, :mod:`~specgeo.spectrum.lanczos`; ARPACK when
+        3k exceeds the free vertices), ``"arpack"`` (SciPy's eigsh), ``"dense"``.
     sigma : shift of the shift-invert transform (default :func:`default_shift`).  The
         ``k`` eigenpairs **nearest σ** are returned (ascending): the first k for the
         default σ < 0; for σ > 0 (inside the spectrum) ``L − σB`` is indefinite and is
@@ -254,9 +246,7 @@ def eigenbasis(op: Operator, k: int, *, method: str = "auto", sigma: float | Non
     if not (np.isfinite(L.data).all() and np.isfinite(B.data).all()):
         raise ValueError("operator has non-finite entries")
     if method == "auto":
-        from_k = LANCZOS_FROM_K_SMALL if len(free) < SMALL_MESH else LANCZOS_FROM_K
-        method = ("dense" if len(free) <= DENSE_LIMIT else
-                  "lanczos" if k >= from_k else "arpack")
+        method = "dense" if len(free) <= DENSE_LIMIT else "lanczos"
     if method == "lanczos" and 3 * k > len(free):
         method = "arpack"  # the block basis needs room: about 2.5 k vectors
     if method == "arpack" and k >= len(free) - 2:

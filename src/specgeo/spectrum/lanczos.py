@@ -29,20 +29,23 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg.blas import dgemm as _dgemm
 
 from ..errors import ConvergenceError
 
 ROWS = 4096  # row-chunk size for in-place basis updates
 
 # Block size b and basis size (as a multiple of the p = k + max(10, k/10) Ritz vectors kept
-# at a restart) by k: (k below which, b, multiple).  Chosen from CPU-time medians of three
-# interleaved runs (one BLAS thread) on TOSCA cat10 (10k vertices) and its 40k midpoint
-# subdivision, k = 20 … 500 (benchmarks/README.md, "Tuning the block Lanczos"): b = 4 is
-# fastest for 32 ≤ k < 80 (fewer solves), b = 8 elsewhere; a basis of 1.6 p instead of
+# at a restart) by k: (k below which, b, multiple).  Chosen from CPU-time measurements of
+# interleaved runs (one BLAS thread) on TOSCA cat10 (10k vertices), its 40k midpoint
+# subdivision and a 40k icosphere, k = 20 … 500 (benchmarks/README.md, "Tuning the block
+# Lanczos"): b = 4 is fastest below k = 80 (fewer solves: at k = 20, 92 instead of 128 on
+# cat10 and 108 instead of 176 on the icosphere), b = 8 above; a basis of 1.6 p instead of
 # 2.2 p costs ≤ 10 % at k = 200, saves 27 % of the basis memory and is fastest at k = 500.
-# Smaller blocks still found every copy of the 5-fold eigenvalues of icospheres (b = 2 … 6,
-# k = 25 … 79, against ARPACK): the full re-orthogonalization and restarts recover them.
-SETTINGS = ((32, 8, 2.2), (80, 4, 2.2), (160, 8, 2.2), (None, 8, 1.6))
+# Smaller blocks still found every copy of the 5- and 9-fold eigenvalues of icospheres
+# (b = 2 … 6, k = 20 … 79, against ARPACK): the full re-orthogonalization and restarts
+# recover them.
+SETTINGS = ((80, 4, 2.2), (160, 8, 2.2), (None, 8, 1.6))
 
 
 def settings(k: int) -> tuple[int, float]:
@@ -58,8 +61,9 @@ def _b_orthonormalize(w: np.ndarray, B, bw: np.ndarray | None = None
     matrix approximately, the second recomputes ``B q`` exactly).  Returns ``(q, r, B q)``.
     """
     r_total = np.eye(w.shape[1])
+    bw = B @ w if bw is None else bw
     for step in range(2):
-        if bw is None or step == 1:
+        if step == 1:
             bw = B @ w
         g = w.T @ bw
         try:
@@ -117,10 +121,12 @@ def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None
             # the block recurrence (projection on the previous and current blocks), then one
             # full re-orthogonalization pass: "twice is enough" (Giraud et al. 2005); three
             # products with B per block in all (the last pass's B w is exact to round-off)
+            w = np.asfortranarray(w)
             for start in (local, 0):
                 bw = B @ w
                 c = Q[:, start:j].T @ bw
-                w -= Q[:, start:j] @ c
+                # w −= Q c in place (no n × b temporary)
+                w = _dgemm(-1.0, Q[:, start:j], c, beta=1.0, c=w, overwrite_c=True)
                 coef[start:] += c
             H[:j, s:e] = coef
             w, r, bq = _b_orthonormalize(w, B, bw)
