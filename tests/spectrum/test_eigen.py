@@ -38,6 +38,17 @@ def test_no_copy_of_a_repeated_eigenvalue_is_missed(method):
     assert np.allclose(eigenbasis(op, 36, method=method).eigenvalues, dense, rtol=1e-10)
 
 
+@pytest.mark.parametrize("k", [23, 45, 47])
+def test_block_lanczos_guard_band_finds_every_copy(k):
+    # FEM icosphere(4): clusters of 9 (l = 4, λ₁₇…λ₂₅) and 13 (l = 6, λ₃₇…λ₄₉) copies cut at
+    # k; without the guard band the block Lanczos (b = 4) returned λ₅₀ for a copy at k = 45
+    # and 47 (error 0.5 % of λ₂), and at k = 23 with the early convergence check
+    op = cotan_laplacian(icosphere(4), mass="fem")
+    dense = eigenbasis(op, 50, method="dense").eigenvalues[:k]
+    assert np.allclose(eigenbasis(op, k, method="lanczos").eigenvalues, dense, rtol=1e-9,
+                       atol=1e-12)
+
+
 @pytest.mark.parametrize("method", ["arpack", "lanczos"])
 def test_basis_is_orthonormal_with_tiny_residuals(op, method):
     b = eigenbasis(op, 30, method=method)

@@ -181,15 +181,18 @@ def _solve_iterative(L, B, k, method, sigma, tol, maxiter, ncv, backend, solves)
     if method == "arpack":
         return _solve_arpack(L, B, k, sigma, tol, maxiter, ncv, backend, solves)
     solves.solve = _factorize_shifted(L, B, sigma, backend).solve
-    # inside the spectrum the k-th nearest eigenvalue can cut a cluster on either side: a
-    # guard band as for ARPACK (see guard_size)
-    want = k + guard_size(k, L.shape[0]) if is_interior(sigma) else k
+    # a guard band as for ARPACK (see guard_size): inside the spectrum the k-th nearest
+    # eigenvalue can cut a cluster on either side, so the band is computed to full accuracy;
+    # below it the band's Ritz pairs need only converge to GUARD_SLACK × tol (fewer solves),
+    # enough for every copy of a cluster cut at k to appear (icospheres, k = 15 … 120)
+    guard = guard_size(k, L.shape[0])
+    want, guard = (k + guard, 0) if is_interior(sigma) else (k, guard)
     converged = None if bar is None else (lambda c: bar.set_postfix(converged=f"{c}/{want}"))
     # one BLAS thread: the blocks are thin, and idle OpenBLAS threads spinning on the second
     # core slow the sparse products down by more than threading gains
     with single_blas_thread():
         vals, vecs, _ = block_lanczos(L, B, want, sigma, solves,
-                                      tol=tol or 1e-9, max_restarts=maxiter,
+                                      tol=tol or 1e-9, max_restarts=maxiter, guard=guard,
                                       callback=converged)
     return vals[:k], vecs[:, :k]
 

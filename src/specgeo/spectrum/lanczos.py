@@ -34,6 +34,11 @@ from scipy.linalg.blas import dgemm as _dgemm
 from ..errors import ConvergenceError
 
 ROWS = 4096  # row-chunk size for in-place basis updates
+# The guard band's Ritz pairs converge to GUARD_SLACK × tol, not tol: on icospheres (every
+# k from 15 to 120, clusters of 5 to 15 copies cut at k) that finds every copy with b = 4,
+# as tol itself does, at 20–30 % fewer solves (cat10: k = 20, 108 instead of 132; k = 100,
+# 472 instead of 600); 1000 × tol missed copies at k = 45 and 47 (2 562 vertices)
+GUARD_SLACK = 100.0
 
 # Block size b and basis size (as a multiple of the p = k + max(10, k/10) Ritz vectors kept
 # at a restart) by k: (k below which, b, multiple).  Chosen from CPU-time measurements of
@@ -93,11 +98,13 @@ def _check_interval(j: int, n: int, b: int) -> int:
 
 def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None,
                   basis_size: int | None = None, keep: int | None = None, tol: float = 1e-9,
-                  max_restarts: int = 50, seed: int = 0, callback=None):
+                  max_restarts: int = 50, seed: int = 0, guard: int = 0, callback=None):
     """The ``k`` eigenpairs of ``L x = λ B x`` nearest σ (see module docstring).
 
     ``solve(X)`` applies ``(L − σB)⁻¹`` to an (n, b) block; ``callback(n_converged)``, if
-    given, is called after each Rayleigh–Ritz step.  Returns (λ ordered by distance to σ
+    given, is called after each Rayleigh–Ritz step.  ``guard`` more pairs must converge as
+    well, to ``GUARD_SLACK · tol`` (a guard band: a copy of a repeated eigenvalue cut at k
+    could otherwise be missing from the basis while the first k Ritz pairs have converged).  Returns (λ ordered by distance to σ
     (k,), B-orthonormal vectors (n, k), number of restarts).
     """
     n = L.shape[0]
@@ -139,9 +146,10 @@ def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None
                 theta, S = theta[order], S[:, order]
                 resid = np.linalg.norm(r @ S[s:e], axis=0)
                 converged = resid[:k] <= tol * np.abs(theta[:k])
+                guarded = resid[k:k + guard] <= GUARD_SLACK * tol * np.abs(theta[k:k + guard])
                 if callback is not None:
                     callback(int(converged.sum()))
-                if np.all(converged):
+                if np.all(converged) and np.all(guarded):
                     vecs = Q[:, :j] @ S[:, :k]
                     return sigma + 1.0 / theta[:k], vecs, restart
             if full:
