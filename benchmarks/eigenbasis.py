@@ -252,7 +252,7 @@ def floor_parts(v, f, sigma, repeats=3) -> dict:
     (FEM matrices) and its solves, timed alone (medians of CPU time of this thread, which
     on a shared machine is steadier than wall time; equal to it on a quiet one with one
     BLAS thread): seconds per factorization and per right-hand side, for single solves and
-    for blocks of 8 (the Lanczos block)."""
+    for blocks of 4 and 8 (the Lanczos blocks)."""
     import cholespy  # noqa: F401
     from specgeo.linalg import factorize
     op = cotan_laplacian(Mesh(v, f), mass="fem")
@@ -264,7 +264,7 @@ def floor_parts(v, f, sigma, repeats=3) -> dict:
         t_fac.append(time.thread_time() - t0)
     per_rhs = {}
     rng = np.random.default_rng(0)
-    for b in (1, 8):
+    for b in (1, 4, 8):
         x = rng.standard_normal((a.shape[0], b))
         ts = []
         for _ in range(2 * repeats):
@@ -272,7 +272,8 @@ def floor_parts(v, f, sigma, repeats=3) -> dict:
             fac.solve(x)
             ts.append((time.thread_time() - t0) / b)
         per_rhs[b] = statistics.median(ts)
-    return dict(factor_s=statistics.median(t_fac), solve1_s=per_rhs[1], solve8_s=per_rhs[8],
+    return dict(factor_s=statistics.median(t_fac), solve1_s=per_rhs[1], solve4_s=per_rhs[4],
+                solve8_s=per_rhs[8],
                 L=op.stiffness, M=op.mass)
 
 
@@ -519,7 +520,7 @@ def _add_floor(done, v, f, k, sigma):
             if peer_solves is None:
                 peer_solves = arpack_solves(parts["L"], parts["M"], k, sigma)
             n_solves, block = peer_solves, 1
-        per = parts["solve8_s"] if block >= 8 else parts["solve1_s"]
+        per = parts[f"solve{max(b for b in (1, 4, 8) if b <= block)}_s"]
         r.update(floor_s=parts["factor_s"] + n_solves * per, n_solves=n_solves,
                  factor_s=parts["factor_s"], solve_per_rhs_s=per)
         r["over_floor"] = r["median_cpu_s"] / r["floor_s"]  # CPU time over the CPU floor
