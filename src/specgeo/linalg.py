@@ -1,10 +1,31 @@
 """Sparse factorizations shared by the solvers.
 
 :func:`factorize` returns a reusable solver for a sparse symmetric matrix.  For symmetric
-positive definite matrices it uses a supernodal Cholesky factorization (CHOLMOD, through the
-``cholespy`` wheel); otherwise, or when ``cholespy`` is unavailable, SciPy's SuperLU with the
+positive definite matrices it uses a supernodal Cholesky factorization (CHOLMOD; Chen,
+Davis, Hager & Rajamanickam, "Algorithm 887: CHOLMOD, supernodal sparse Cholesky
+factorization and update/downdate", ACM TOMS 35, 2008) through one of two wheels:
+
+* ``"cholespy"`` (the default for SPD matrices): CHOLMOD's default analysis, which tries
+  AMD and then METIS nested dissection on matrices with a high fill and keeps the ordering
+  with the sparser factor — the fastest *solves*, paid for by a slow analysis;
+* ``"cvxopt"`` (``cvxopt.cholmod``, the ``solves="few"`` choice when cvxopt is installed):
+  AMD only, with an optimized BLAS for the supernodes — about 3× faster to *factorize*, solves
+  about 1.4× slower (one right-hand side) to 3× slower (eight), so it wins when a
+  factorization serves a few solves (the heat method's two factorizations).
+
+Otherwise, or when no CHOLMOD wheel is installed, SciPy's SuperLU with the
 ``MMD_AT_PLUS_A`` ordering, which is the right fill-reducing ordering for a symmetric pattern
 (the default COLAMD ordering is several times slower on mesh matrices).
+
+Measured (thread CPU time, one BLAS thread, quiet machine; ``L + 0.01·(4π/A)·B`` of
+icospheres, FEM mass):
+
+==================  ============  =============  ============  =============
+backend             40k factor    40k one solve  160k factor   160k one solve
+==================  ============  =============  ============  =============
+cholespy 2.2        0.533 s       6.3 ms         3.41 s        28.6 ms
+cvxopt 1.3.3        0.169 s       8.8 ms         1.08 s        48.7 ms
+==================  ============  =============  ============  =============
 
 :func:`inertia` counts the negative eigenvalues of a sparse symmetric matrix from an
 ``LDLᵀ`` factorization (Sylvester's law of inertia), which is what spectrum slicing needs.
@@ -23,27 +44,69 @@ try:  # pragma: no cover - import guard
 except ImportError:  # pragma: no cover
     cholespy = None
 
-BACKENDS = ("cholespy", "superlu")
+try:  # pragma: no cover - import guard
+    import cvxopt
+    import cvxopt.amd as cvxopt_amd
+    import cvxopt.cholmod as cvxopt_cholmod
+except ImportError:  # pragma: no cover
+    cvxopt = cvxopt_amd = cvxopt_cholmod = None
+
+BACKENDS = ("cholespy", "cvxopt", "superlu")
+#: what ``backend="auto"`` prefers for an SPD matrix, by the expected number of solves
+#: (see the module docstring), the first one installed; SuperLU otherwise
+SPD_PREFERENCE = {"many": ("cholespy", "cvxopt"), "few": ("cvxopt", "cholespy")}
+_INSTALLED = {"cholespy": cholespy is not None, "cvxopt": cvxopt_cholmod is not None,
+              "superlu": True}
 
 
 class Factorization:
-    """A factorized sparse matrix ``A``; ``solve(b)`` accepts (n,) or (n, k) right-hand sides."""
+    """A factorized sparse matrix ``A``; ``solve(b)`` accepts (n,) or (n, k) right-hand sides.
+
+    Parameters
+    ----------
+    matrix : sparse (n, n) matrix
+        Symmetric (only its lower triangle is read by ``"cvxopt"``); finite.
+    backend : str
+        ``"auto"``, or one of :data:`BACKENDS` (see :func:`factorize`).
+    spd : bool
+        Whether the matrix is symmetric positive definite (a Cholesky factorization).
+    pivot_threshold : float
+        SuperLU's ``diag_pivot_thresh`` (see :func:`factorize`).
+    solves : str
+        ``"many"`` or ``"few"``: which SPD backend ``"auto"`` prefers (see
+        :data:`SPD_PREFERENCE`).
+    ordering : (n,) int array, optional
+        A fill-reducing permutation to use instead of computing one (``"cvxopt"`` only, e.g.
+        :func:`amd_ordering` of a matrix with the same pattern, shared by several
+        factorizations); the other backends compute their own.
+
+    Attributes
+    ----------
+    backend : str
+        The backend used (``"auto"`` resolved).
+    shape : (int, int)
+
+    Raises
+    ------
+    ValueError
+        a matrix that is not square or not finite, an unknown backend or ``solves``, a
+        Cholesky backend with ``spd=False``, or a matrix that is not positive definite.
+    ImportError
+        a backend that is not installed.
+    """
 
     def __init__(self, matrix, backend: str = "auto", spd: bool = True,
-                 pivot_threshold: float = 1.0):
+                 pivot_threshold: float = 1.0, solves: str = "many", ordering=None):
         a = sp.csc_matrix(matrix, dtype=np.float64)
         if a.shape[0] != a.shape[1]:
             raise ValueError(f"matrix must be square, got {a.shape}")
+        if not np.isfinite(a.data).all():
+            raise ValueError("matrix has non-finite entries")
         self.shape = a.shape
-        if backend == "auto":
-            backend = "cholespy" if (spd and cholespy is not None) else "superlu"
-        if backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-        self.backend = backend
-        if backend == "cholespy":
-            if cholespy is None:
-                raise ImportError("backend 'cholespy' requested but cholespy is not installed")
-            a = a.tocsc()
+        self.backend = backend = choose_backend(backend, spd=spd, solves=solves)
+        if backend == "cvxopt":
+            self._factor = _cvxopt_cholesky(a, ordering)
+        elif backend == "cholespy":
             a.sort_indices()
             self._chol = cholespy.CholeskySolverD(
                 a.shape[0], a.indptr.astype(np.int32), a.indices.astype(np.int32),
@@ -57,6 +120,11 @@ class Factorization:
         b = np.asarray(b, dtype=np.float64)
         if self.backend == "superlu":
             return self._lu.solve(b)
+        if self.backend == "cvxopt":
+            x = cvxopt.matrix(b if b.ndim == 2 else b[:, None])     # a column-major copy
+            cvxopt_cholmod.solve(self._factor, x)                    # in place
+            x = np.array(x)
+            return x if b.ndim == 2 else x[:, 0]
         rhs = np.ascontiguousarray(b if b.ndim == 2 else b[:, None])
         x = np.empty_like(rhs)
         self._chol.solve(rhs, x)
@@ -65,17 +133,168 @@ class Factorization:
     __call__ = solve
 
 
+def choose_backend(backend: str = "auto", *, spd: bool = True, solves: str = "many") -> str:
+    """The backend :func:`factorize` runs for these arguments (``"auto"`` resolved).
+
+    Parameters
+    ----------
+    backend : str
+        ``"auto"`` or one of :data:`BACKENDS`.
+    spd : bool
+        The matrix is symmetric positive definite.
+    solves : str
+        ``"many"`` or ``"few"`` (see :data:`SPD_PREFERENCE`).
+
+    Returns
+    -------
+    str
+        One of :data:`BACKENDS`, installed.
+
+    Raises
+    ------
+    ValueError
+        an unknown ``backend`` or ``solves``, or a Cholesky backend with ``spd=False``.
+    ImportError
+        a backend that is not installed.
+    """
+    if solves not in SPD_PREFERENCE:
+        raise ValueError(f"solves must be one of {tuple(SPD_PREFERENCE)}, got {solves!r}")
+    if backend == "auto":
+        return next((b for b in SPD_PREFERENCE[solves] if _INSTALLED[b]),
+                    "superlu") if spd else "superlu"
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if not _INSTALLED[backend]:
+        raise ImportError(f"backend {backend!r} requested but {backend} is not installed")
+    if backend != "superlu" and not spd:
+        raise ValueError(f"backend {backend!r} is a Cholesky factorization: it needs "
+                         "spd=True (use 'superlu' for indefinite matrices)")
+    return backend
+
+
+def _cvxopt_lower(a: sp.spmatrix):
+    """The lower triangle of ``a`` as a ``cvxopt.spmatrix``."""
+    low = sp.tril(a, format="coo")
+    return cvxopt.spmatrix(cvxopt.matrix(low.data), cvxopt.matrix(low.row.astype(np.int64)),
+                           cvxopt.matrix(low.col.astype(np.int64)), a.shape)
+
+
+def amd_ordering(matrix) -> np.ndarray:
+    """The approximate minimum degree ordering of a symmetric sparse pattern (Amestoy, Davis
+    & Duff, "An approximate minimum degree ordering algorithm", SIAM J. Matrix Anal. Appl.
+    17, 1996), through ``cvxopt.amd``: the ordering CHOLMOD computes for ``"cvxopt"``, to
+    compute once and pass to several factorizations (``ordering=``) of matrices with this
+    pattern, or a sub-pattern (:func:`restrict_ordering`).
+
+    Parameters
+    ----------
+    matrix : sparse (n, n) matrix
+        Symmetric; its lower triangle is read.
+
+    Returns
+    -------
+    (n,) int64 array
+        The permutation p: factorize ``A[p][:, p]``.
+
+    Raises
+    ------
+    ImportError
+        cvxopt is not installed.
+    """
+    if cvxopt is None:
+        raise ImportError("amd_ordering needs cvxopt (pip install cvxopt)")
+    return np.array(cvxopt_amd.order(_cvxopt_lower(sp.csc_matrix(matrix))),
+                    dtype=np.int64).ravel()
+
+
+def restrict_ordering(ordering, keep) -> np.ndarray:
+    """The ordering of the principal submatrix ``A[keep][:, keep]`` induced by an ordering
+    of ``A``: the kept indices in the order ``ordering`` eliminates them (deleting rows and
+    columns of a sparse Cholesky factorization adds no fill).
+
+    Parameters
+    ----------
+    ordering : (n,) int array
+        A permutation of ``range(n)``.
+    keep : (r,) int array
+        Increasing indices of the kept rows and columns.
+
+    Returns
+    -------
+    (r,) int64 array
+        A permutation of ``range(r)``.
+    """
+    rank = np.empty(len(ordering), np.int64)
+    rank[np.asarray(ordering)] = np.arange(len(ordering))
+    return np.argsort(rank[np.asarray(keep)], kind="stable").astype(np.int64)
+
+
+def _cvxopt_cholesky(a: sp.csc_matrix, ordering=None):
+    """CHOLMOD's supernodal ``P A Pᵀ = L Lᵀ`` of the lower triangle of ``a`` through
+    ``cvxopt.cholmod``: its own AMD ordering, or ``ordering`` (CHOLMOD then tries only that:
+    ``nmethods = 1``; cvxopt's options are global, so they are restored at once)."""
+    spm = _cvxopt_lower(a)
+    if ordering is None:
+        factor = cvxopt_cholmod.symbolic(spm)
+    else:
+        perm = np.asarray(ordering, dtype=np.int64)
+        if perm.shape != (a.shape[0],) or not np.array_equal(np.sort(perm),
+                                                             np.arange(a.shape[0])):
+            raise ValueError(f"ordering must be a permutation of range({a.shape[0]})")
+        saved = dict(cvxopt_cholmod.options)
+        cvxopt_cholmod.options["nmethods"] = 1
+        try:
+            factor = cvxopt_cholmod.symbolic(spm, p=cvxopt.matrix(perm))
+        finally:
+            cvxopt_cholmod.options.clear()
+            cvxopt_cholmod.options.update(saved)
+    try:
+        cvxopt_cholmod.numeric(spm, factor)
+    except ArithmeticError as exc:       # cvxopt reports the failed column only
+        raise ValueError(f"Matrix is not positive definite! (CHOLMOD: column {exc})") from None
+    return factor
+
+
 def factorize(matrix, backend: str = "auto", spd: bool = True,
-              pivot_threshold: float = 1.0) -> Factorization:
+              pivot_threshold: float = 1.0, solves: str = "many",
+              ordering=None) -> Factorization:
     """Factorize a sparse square matrix once for many solves (see :class:`Factorization`).
 
-    ``pivot_threshold`` is SuperLU's ``diag_pivot_thresh``: a diagonal pivot is kept when
-    it is at least this fraction of the largest entry of its column.  1.0 is partial
-    pivoting; a small value keeps the symmetric fill-reducing order (for symmetric
-    indefinite matrices: measured on a 10k-vertex ``L − σB``, 0.001 gives 3.4× less fill
-    and a 5.6× faster factorization than 1.0, with solve residuals of 2e-10).
+    Parameters
+    ----------
+    matrix : sparse (n, n) matrix
+        Symmetric, finite.
+    backend : str
+        ``"cholespy"`` or ``"cvxopt"`` (CHOLMOD Cholesky, ``spd=True`` only; see the module
+        docstring), ``"superlu"`` (LU, any matrix), or ``"auto"``: for ``spd=True`` the
+        first installed of :data:`SPD_PREFERENCE` ``[solves]``, else SuperLU.
+    spd : bool
+        The matrix is symmetric positive definite.
+    pivot_threshold : float
+        SuperLU's ``diag_pivot_thresh``: a diagonal pivot is kept when it is at least this
+        fraction of the largest entry of its column.  1.0 is partial pivoting; a small value
+        keeps the symmetric fill-reducing order (for symmetric indefinite matrices: measured
+        on a 10k-vertex ``L − σB``, 0.001 gives 3.4× less fill and a 5.6× faster
+        factorization than 1.0, with solve residuals of 2e-10).
+    solves : str
+        ``"many"`` (default: cholespy first, the faster solves) or ``"few"`` (cvxopt first,
+        the faster factorization) for ``backend="auto"``.
+    ordering : (n,) int array, optional
+        A precomputed fill-reducing permutation, used by ``"cvxopt"`` (see
+        :func:`amd_ordering`); the other backends compute their own.
+
+    Returns
+    -------
+    Factorization
+        ``.solve(b)`` for (n,) or (n, k) ``b``; ``.backend`` says which backend ran.
+
+    Raises
+    ------
+    ValueError, ImportError
+        as :class:`Factorization` says.
     """
-    return Factorization(matrix, backend=backend, spd=spd, pivot_threshold=pivot_threshold)
+    return Factorization(matrix, backend=backend, spd=spd, pivot_threshold=pivot_threshold,
+                         solves=solves, ordering=ordering)
 
 
 def inertia(matrix) -> int:

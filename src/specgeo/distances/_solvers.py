@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from ..errors import OperatorError
-from ..linalg import factorize
+from ..linalg import factorize, restrict_ordering
 from ..operators.base import Operator
 
 #: right-hand sides whose sum on a floating component exceeds this fraction of their
@@ -37,9 +37,15 @@ class GroundedLaplacian:
     labels : (n,) int     connected component of each vertex (−1 on constrained vertices)
     floating : (c,) int   labels of the components without constrained vertices
     pins : (c,) int       the vertex fixed to 0 on each of them (its lowest index)
+
+    ``backend`` and ``solves`` choose the Cholesky backend (:func:`specgeo.linalg.factorize`);
+    ``ordering``, a fill-reducing permutation of all n vertices (e.g. computed once for
+    another matrix of the same pattern), is restricted to the factorized vertices and used
+    where the backend takes one.
     """
 
-    def __init__(self, op: Operator):
+    def __init__(self, op: Operator, backend: str = "auto", solves: str = "many",
+                 ordering=None):
         n = op.n
         graph = abs(op.stiffness).tocsr()
         graph.eliminate_zeros()
@@ -58,7 +64,10 @@ class GroundedLaplacian:
         keep = ~op.constrained
         keep[self.pins] = False
         self._keep = np.flatnonzero(keep)
-        self._fac = factorize(op.stiffness[self._keep][:, self._keep].tocsc(), spd=True)
+        self._fac = factorize(op.stiffness[self._keep][:, self._keep].tocsc(), spd=True,
+                              backend=backend, solves=solves,
+                              ordering=None if ordering is None else
+                              restrict_ordering(ordering, self._keep))
         self._w = np.asarray(op.mass.sum(axis=1)).ravel()          # B·1
         self._area = self._S @ self._w                              # mass per component
 

@@ -59,7 +59,7 @@ import scipy.sparse as sp
 from ..errors import HeatTimeError, OperatorError, SourceError, SpecgeoWarning
 from ..filters import heat
 from ..kernels import truncated
-from ..linalg import factorize
+from ..linalg import amd_ordering, choose_backend, factorize, restrict_ordering
 from ..mesh.core import Mesh
 from ..mesh.intrinsic import check_metric, delaunay_double, intrinsic_delaunay
 from ..operators.base import Operator
@@ -158,6 +158,12 @@ class HeatGeodesicSolver:
         input mesh (the behaviour before ``intrinsic`` existed; 2.8 % on camel-gallop-03)
     boundary : ``"neumann"`` (default), ``"average"`` or ``"dirichlet"`` for the heat step;
         all three are the same problem on a closed mesh
+    backend : the Cholesky backend of the two factorizations (heat step and Poisson step;
+        :func:`specgeo.linalg.factorize`).  ``"auto"`` (default) takes the one that
+        factorizes fastest, ``"cvxopt"`` when installed (3× faster to factorize than
+        ``"cholespy"`` at 40k vertices, but each query's two solves cost about 1.4× as
+        much: measured in docs/filters.md, break-even after roughly 100 queries at 40k);
+        ``"cholespy"`` for many queries on one solver
 
     Attributes
     ----------
@@ -184,7 +190,7 @@ class HeatGeodesicSolver:
 
     def __init__(self, mesh: Mesh, t: float | None = None, m: float = 1.0,
                  mass: str = "lumped", boundary: str = "neumann", robust: bool = False,
-                 intrinsic: bool = True):
+                 intrinsic: bool = True, *, backend: str = "auto"):
         if not isinstance(mesh, Mesh):
             raise TypeError(f"mesh must be a Mesh, got {type(mesh).__name__}")
         if boundary not in BOUNDARY:
@@ -227,7 +233,19 @@ class HeatGeodesicSolver:
                          if use]
         if boundary != "neumann" and len(self._systems[-1]) == 0:
             raise OperatorError("the mesh has no interior vertex for the Dirichlet heat step")
-        self._poisson = GroundedLaplacian(self.op)
+        # each factorization serves a few solves: "auto" picks the fastest to factorize, and
+        # its ordering is computed once for the heat and the Poisson matrix (one pattern)
+        backend = choose_backend(backend, spd=True, solves="few")
+        order = (amd_ordering(heat_matrix if heat_op is self.op else
+                              abs(heat_matrix) + abs(self.op.stiffness))
+                 if backend == "cvxopt" else None)
+
+        def cholesky(vertices):
+            return factorize(heat_matrix[vertices][:, vertices].tocsc(), spd=True,
+                             backend=backend, ordering=None if order is None else
+                             restrict_ordering(order, vertices))
+
+        self._poisson = GroundedLaplacian(self.op, backend=backend, ordering=order)
         self.usable_t = _usable_times(self.op, self._poisson)
         lo, hi = self.usable_t
         if not lo <= self.t <= hi:
@@ -235,14 +253,13 @@ class HeatGeodesicSolver:
                           f"[{lo:.3g}, {hi:.3g}] of this mesh (1/λ_max to 1e8/λ₂): the heat "
                           "step may under- or overflow", SpecgeoWarning, stacklevel=2)
         try:
-            self._heat = [factorize(heat_matrix[v][:, v].tocsc(), spd=True)
-                          for v in self._systems[:1]]
+            self._heat = [cholesky(v) for v in self._systems[:1]]
             if len(self._systems) == 2:       # "average": Dirichlet from the Neumann factor?
                 bnd = np.flatnonzero(free & ~interior)
                 self._heat.append(
                     _Capacitance(self._heat[0], self._systems[0], self._systems[1], bnd)
                     if len(bnd) <= CAPACITANCE_MAX * np.sqrt(len(self._systems[0])) else
-                    factorize(heat_matrix[interior][:, interior].tocsc(), spd=True))
+                    cholesky(self._systems[1]))
         except (RuntimeError, ValueError) as exc:
             raise HeatTimeError(f"heat step B + tL cannot be factorized at t = {self.t:.3g} "
                                 f"(m = t/h² = {self.m:.3g}) "
@@ -376,7 +393,8 @@ def _usable_times(op: Operator, poisson: GroundedLaplacian, iterations: int = 3)
 
 def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
                   mass: str = "lumped", boundary: str = "neumann",
-                  robust: bool = False, intrinsic: bool = True) -> np.ndarray:
+                  robust: bool = False, intrinsic: bool = True, *,
+                  backend: str = "auto") -> np.ndarray:
     """One-shot heat-method distances to the nearest source (see
     :class:`HeatGeodesicSolver`, which reuses its factorizations for many queries).
 
@@ -386,10 +404,11 @@ def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
         The surface.
     sources : int or sequence of int
         Source vertices (the distance is to the nearest).
-    t, m, mass, boundary, robust, intrinsic
+    t, m, mass, boundary, robust, intrinsic, backend
         As in :class:`HeatGeodesicSolver`: the heat time (default ``m h²``), its factor,
         the mass kind, the boundary condition of the heat step (``"neumann"`` default),
-        the tufted heat step only, and the intrinsic Delaunay triangulation (default).
+        the tufted heat step only, the intrinsic Delaunay triangulation (default), and the
+        Cholesky backend (``"auto"``: the fastest to factorize).
 
     Returns
     -------
@@ -406,7 +425,7 @@ def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
         an unknown ``mass`` or ``boundary``.
     """
     return HeatGeodesicSolver(mesh, t=t, m=m, mass=mass, boundary=boundary,
-                              robust=robust, intrinsic=intrinsic)(sources)
+                              robust=robust, intrinsic=intrinsic, backend=backend)(sources)
 
 
 def varadhan_distance(source, p, t: float, normalize: bool = False) -> np.ndarray:
