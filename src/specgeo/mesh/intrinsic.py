@@ -104,6 +104,12 @@ def _cot(l: np.ndarray, area: np.ndarray, corner: np.ndarray) -> np.ndarray:
     return (b * b + c * c - a * a) / (4.0 * np.maximum(area, 1e-300))
 
 
+def _corner_cots(l: np.ndarray, area: np.ndarray) -> np.ndarray:
+    """(…, 3) cotangents of all corners: :func:`_cot` of every corner at once."""
+    a, b, c = l, l[:, _NEXT], l[:, _PREV]
+    return (b * b + c * c - a * a) / (4.0 * np.maximum(area, 1e-300))[:, None]
+
+
 def mollify(face_lengths: np.ndarray, mean_edge_length: float,
             mollify_factor: float = 1e-5) -> tuple[np.ndarray, float]:
     """Intrinsic mollification (Sharp & Crane 2020): ``(l + δ, δ)``, see the module docstring."""
@@ -178,24 +184,27 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     else:
         flippable_now = flippable
     cand = np.flatnonzero(flippable_now)
+    # face areas and the cotangent facing each half-edge, kept up to date per flip
+    A = _areas(L)
+    cot = _corner_cots(L, A).ravel()
+    skey = np.sort(key) if simplicial else None                # the existing edges, sorted
     n_flips = 0
     for _ in range(max_rounds):
         if len(cand) == 0:
             break
         sa, sb = slots[cand, 0], slots[cand, 1]
+        cot_sum = cot[sa] + cot[sb]
+        bad = np.flatnonzero(cot_sum < -DELAUNAY_TOL)          # only these can flip
+        cand, sa, sb, cot_sum = cand[bad], sa[bad], sb[bad], cot_sum[bad]
         f, k, g, j = sa // 3, sa % 3, sb // 3, sb % 3
-        Af, Ag = _areas(L[f]), _areas(L[g])
-        cot_sum = _cot(L[f], Af, k) + _cot(L[g], Ag, j)
-        bad = cot_sum < -DELAUNAY_TOL
         a, d = F[f, k], F[g, j]
         new_key = np.minimum(a, d) * n + np.maximum(a, d)
         if simplicial:
-            skey = np.sort(key)
             pos = np.minimum(np.searchsorted(skey, new_key), E - 1)
             blocked = (a == d) | (skey[pos] == new_key)
         else:   # a Δ-complex: only a face with a repeated vertex or a self-glued quad
             blocked = (a == d) | (d == F[f, _NEXT[k]]) | (d == F[f, _PREV[k]]) | (f == g)
-        viol = np.flatnonzero(bad & ~blocked)
+        viol = np.flatnonzero(~blocked)
         if len(viol) == 0:
             break
         # independent set: best-ranked candidate of both its faces; one flip per new edge
@@ -217,7 +226,7 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
         # layout: b = (0, 0), c = (l_bc, 0), a above the x axis, d below it
         xa = (l_ab**2 - l_ca**2 + l_bc**2) / (2 * l_bc)
         xd = (l_bd**2 - l_dc**2 + l_bc**2) / (2 * l_bc)
-        ya, yd = 2 * Af[sel] / l_bc, -2 * Ag[sel] / l_bc
+        ya, yd = 2 * A[f] / l_bc, -2 * A[g] / l_bc
         l_ad = np.hypot(xa - xd, ya - yd)
         e_ca, e_ab, e_bd, e_dc = FE[f, k1], FE[f, k2], FE[g, j1], FE[g, j2]
         # re-point the outer edges' half-edge slots (computed before any write)
@@ -234,7 +243,13 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
         L[g] = np.stack([l_ca, l_ad, l_dc], axis=1)
         FE[f] = np.stack([e_bd, e, e_ab], axis=1)
         FE[g] = np.stack([e_ca, e, e_dc], axis=1)
+        A[f], A[g] = _areas(L[f]), _areas(L[g])
+        cot.reshape(m, 3)[f] = _corner_cots(L[f], A[f])
+        cot.reshape(m, 3)[g] = _corner_cots(L[g], A[g])
         if simplicial:
+            skey = np.delete(skey, np.searchsorted(skey, key[e]))
+            added = np.sort(new_key[sel])
+            skey = np.insert(skey, np.searchsorted(skey, added), added)
             key[e] = new_key[sel]
         n_flips += len(e)
         # next round: the unflipped violators and the outer edges of the flipped quads
@@ -249,8 +264,7 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     # interior manifold edges still non-Delaunay (blocked flips)
     allc = np.flatnonzero(flippable)
     sa, sb = slots[allc, 0], slots[allc, 1]
-    f, k, g, j = sa // 3, sa % 3, sb // 3, sb % 3
-    cs = _cot(L[f], _areas(L[f]), k) + _cot(L[g], _areas(L[g]), j)
+    cs = cot[sa] + cot[sb]
     n_kept = int((cs < -DELAUNAY_TOL).sum())
     if simplicial:
         return F, L, n_flips, n_kept
