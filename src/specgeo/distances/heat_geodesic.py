@@ -63,6 +63,7 @@ from ..linalg import amd_ordering, choose_backend, factorize, restrict_ordering
 from ..mesh.core import Mesh
 from ..mesh.intrinsic import check_metric, delaunay_double, intrinsic_delaunay
 from ..operators.base import Operator
+from ..operators import cotangent
 from ..operators.cotangent import cotan_laplacian
 from ..operators.pointcloud import robust_mesh_laplacian
 from ..sources import check_free
@@ -354,19 +355,26 @@ def _folded(double: Mesh, fold: np.ndarray, n: int, mass: str):
     twice = np.concatenate([np.flatnonzero(~once), m + np.flatnonzero(~once)])
     copy = sp.csr_matrix((np.ones(len(fold)), (np.arange(len(fold)), fold)),
                          shape=(len(fold), n))
-    identity = sp.identity(n, format="csr")
     pieces = [(Mesh(double.vertices[:n], folded[once], face_lengths=lengths[:m][once]),
-               1.0, identity),
+               1.0, None),
               (Mesh(double.vertices, faces[twice], face_lengths=lengths[twice]), 0.5, copy)]
     stiffness = mass_matrix = 0
     grads, areas = [], []
     for piece, w, to_mesh in pieces:
         if piece.n_faces == 0:
             continue
-        op = cotan_laplacian(piece, mass=mass)
-        stiffness = stiffness + w * (to_mesh.T @ op.stiffness @ to_mesh)
-        mass_matrix = mass_matrix + w * (to_mesh.T @ op.mass @ to_mesh)
-        grads.append(face_gradient(piece) @ to_mesh)
+
+        def fold_back(matrix, to_mesh=to_mesh):
+            return matrix if to_mesh is None else to_mesh.T @ matrix @ to_mesh
+
+        # the pieces' metric is the checked double's: assembled without cotan_laplacian's
+        # checks (which would index the pieces' edges again)
+        stiffness = stiffness + w * fold_back(cotangent.cotan_stiffness(piece))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SpecgeoWarning)   # already warned by the stiffness
+            mass_matrix = mass_matrix + w * fold_back(cotangent.mass_matrix(piece, mass))
+        gradient = face_gradient(piece)
+        grads.append(gradient if to_mesh is None else gradient @ to_mesh)
         areas.append(w * piece.face_areas)
     stiffness, mass_matrix = sp.csr_matrix(stiffness), sp.csr_matrix(mass_matrix)
     constrained = np.asarray(mass_matrix.sum(axis=1)).ravel() <= 0
