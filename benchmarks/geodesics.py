@@ -4,8 +4,11 @@ Methods, all with the heat time t = h² (h the mean edge length; potpourri3d's `
 
 * ``specgeo``       :class:`specgeo.distances.HeatGeodesicSolver` at its defaults: the whole
                     method on the intrinsic Delaunay triangulation, lumped mass, boundary
-                    "average" (CHOLMOD through cholespy)
-* ``specgeo-plain`` the same with ``intrinsic=False`` (the input triangulation)
+                    "neumann", CHOLMOD through cvxopt (``backend="auto"``, one AMD ordering
+                    for both factorizations)
+* ``specgeo-cholespy`` the same with ``backend="cholespy"`` (CHOLMOD's default analysis:
+                    slower to factorize, faster solves)
+* ``specgeo-plain`` the same as ``specgeo`` with ``intrinsic=False`` (the input triangulation)
 * ``pp3d``          ``potpourri3d.MeshHeatMethodDistanceSolver(V, F)`` at its defaults
                     (``use_robust=True``: intrinsic Delaunay, mollified)
 * ``pp3d-plain``    the same with ``use_robust=False``
@@ -14,8 +17,12 @@ Meshes: icospheres (``--sizes``); with ``--data`` the shared meshes and hard cop
 made here (``hard_copies``: an independent remesh at half the vertices by quadric
 decimation, 30 % random edge flips of the embedding, Gaussian noise of 0.2 h along the
 normals, a copy scaled by 1e4), and a ≥ 40k-vertex non-Delaunay mesh (the TOSCA cat
-subdivided once and jittered).  Measured per mesh: precompute (constructor) and per-query
-time (one source, distinct sources per run), medians of ``--repeats`` runs; peak
+subdivided once and jittered); ``--large``: only the meshes of ≥ 40k vertices (icospheres 6
+and up, the jittered cat).  Measured per mesh: precompute (constructor) and per-query time
+(one source, distinct sources per run), medians of ``--repeats`` rounds, each round running
+every method once, one after the other (interleaved, so that all see the same load of a
+shared machine); the precompute also in process CPU time (``precompute_cpu_s``, which the
+load inflates less; run with ``OPENBLAS_NUM_THREADS=1`` to keep it one core's time); peak
 resident-memory increase of the constructor plus one query (kernel high-water mark VmHWM,
 reset through /proc/self/clear_refs); mean relative error against exact polyhedral geodesics
 (pygeodesic, meshes up to ``--exact-limit`` vertices), averaged over the first
@@ -30,6 +37,7 @@ the same for the hard copies of three open meshes (``OPEN_COPIES``).
 
     python benchmarks/geodesics.py --quick                       # icospheres 3-4 + FAUST
     python benchmarks/geodesics.py --sizes 6 --data              # docs/accuracy.md, geodesics
+    python benchmarks/geodesics.py --sizes 6 --large --out benchmarks/geodesics_large.json
     python benchmarks/geodesics.py --others                      # the other shared meshes
 """
 
@@ -65,6 +73,7 @@ def methods():
             mesh.vertices, mesh.faces, t_coef=1.0, use_robust=robust).compute_distance
 
     yield "specgeo", ours(True)
+    yield "specgeo-cholespy", lambda mesh: HeatGeodesicSolver(mesh, m=1.0, backend="cholespy")
     yield "specgeo-plain", ours(False)
     yield "pp3d", peer(True)
     yield "pp3d-plain", peer(False)
@@ -214,27 +223,35 @@ def bench_mesh(name, mesh, repeats, exact_limit, analytic, error_sources):
              if n <= exact_limit else None)
     sphere = (np.arccos(np.clip(mesh.vertices @ mesh.vertices[sources[0]], -1, 1))
               if analytic else None)
-    rows = []
-    for method, build in methods():
-        first, mem = peak_mb(lambda: np.asarray(build(mesh)(sources[0])))
-        pre, query, dist = [], [], []
-        for s in sources:
-            t0 = time.perf_counter()
+    builders = dict(methods())
+    first, mem = {}, {}
+    for method, build in builders.items():
+        first[method], mem[method] = peak_mb(lambda: np.asarray(build(mesh)(sources[0])))
+    pre, cpu, query, dist = ({m: [] for m in builders} for _ in range(4))
+    for s in sources:                               # one round: every method once
+        for method, build in builders.items():
+            t0, c0 = time.perf_counter(), time.process_time()
             solve = build(mesh)
-            pre.append(time.perf_counter() - t0)
+            pre[method].append(time.perf_counter() - t0)
+            cpu[method].append(time.process_time() - c0)
             t0 = time.perf_counter()
-            dist.append(np.asarray(solve(s)))
-            query.append(time.perf_counter() - t0)
-        err = (None if exact is None else
-               float(np.mean([mean_relative_error(d, e) for d, e in zip(dist, exact)])))
-        row = {"mesh": name, "n": n, "method": method, "precompute_s": float(np.median(pre)),
-               "query_ms": 1e3 * float(np.median(query)), "peak_mb": mem,
-               "err_exact": err,
-               "err_analytic": None if sphere is None else mean_relative_error(first, sphere)}
+            dist[method].append(np.asarray(solve(s)))
+            query[method].append(time.perf_counter() - t0)
+    rows = []
+    for method in builders:
+        err = (None if exact is None else float(np.mean(
+            [mean_relative_error(d, e) for d, e in zip(dist[method], exact)])))
+        row = {"mesh": name, "n": n, "method": method,
+               "precompute_s": float(np.median(pre[method])),
+               "precompute_cpu_s": float(np.median(cpu[method])),
+               "query_ms": 1e3 * float(np.median(query[method])), "peak_mb": mem[method],
+               "err_exact": err, "err_analytic": None if sphere is None else
+               mean_relative_error(first[method], sphere)}
         rows.append(row)
         fmt = lambda x: "-" if x is None else f"{100 * x:.2f} %"  # noqa: E731
-        print(f"| {name} | {n} | {method} | {row['precompute_s']:.3f} | {row['query_ms']:.1f} | "
-              f"{mem:.0f} | {fmt(row['err_exact'])} | {fmt(row['err_analytic'])} |", flush=True)
+        print(f"| {name} | {n} | {method} | {row['precompute_s']:.3f} | "
+              f"{row['precompute_cpu_s']:.3f} | {row['query_ms']:.1f} | {row['peak_mb']:.0f} | "
+              f"{fmt(row['err_exact'])} | {fmt(row['err_analytic'])} |", flush=True)
     return rows
 
 
@@ -248,6 +265,9 @@ def main():
                     help="sources averaged for the error against exact geodesics")
     ap.add_argument("--no-copies", action="store_true", help="skip the hard copies")
     ap.add_argument("--quick", action="store_true", help="icospheres 3,4 and FAUST only")
+    ap.add_argument("--large", action="store_true",
+                    help="only the meshes of >= 40k vertices (icospheres of --sizes >= 6, "
+                         "the jittered 40k cat)")
     ap.add_argument("--others", action="store_true",
                     help="accuracy on the other shared meshes only (geodesics_others.json)")
     ap.add_argument("--out", default=None, help="result file (default: beside this script)")
@@ -263,8 +283,12 @@ def main():
         return
     args.out = args.out or str(Path(__file__).with_name("geodesics_results.json"))
     sizes = [3, 4] if args.quick else [int(s) for s in args.sizes.split(",")]
+    if args.large:
+        sizes = [s for s in sizes if s >= 6]
     meshes = [(f"icosphere({s})", lambda s=s: icosphere(s), True) for s in sizes]
-    if args.data or args.quick:
+    if args.large and (DATA / "tosca/cat10.off").exists():
+        meshes.append(("cat10 subdivided + jitter", big_non_delaunay, False))
+    elif args.data or args.quick:
         names = MESHES[:1] if args.quick else MESHES
         for m in names:
             if (DATA / m).exists():
@@ -275,8 +299,9 @@ def main():
                                for c, mesh in hard_copies(short, read_mesh(DATA / m))]
         if not args.quick and (DATA / "tosca/cat10.off").exists():
             meshes.append(("cat10 subdivided + jitter", big_non_delaunay, False))
-    print("| mesh | n | method | precompute s | query ms | peak MB | err exact | err analytic |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| mesh | n | method | precompute s | precompute CPU s | query ms | peak MB | "
+          "err exact | err analytic |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     rows = []
     for name, load, analytic in meshes:
         mesh = load()

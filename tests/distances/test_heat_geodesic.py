@@ -329,3 +329,25 @@ def test_cholesky_backends_give_the_same_distances(boundary):
         for s in (0, mesh.n_vertices // 2):
             d, dref = fast(s), ref(s)
             assert np.abs(d - dref).max() <= 1e-9 * dref.max()
+
+
+def test_non_manifold_book_against_its_exact_distances():
+    """Three flat pages glued along a spine of non-manifold edges facing angles near π
+    (tests/_meshes.py ``book``; exact distances unfold two pages into one plane).  The spine
+    edges never flip (specgeo.mesh.intrinsic): from sources away from the spine specgeo is
+    as accurate as potpourri3d (measured 1.247 % vs 1.245 %, 1.205 % vs 1.200 %), but from a
+    vertex beside the spine it is 2.15 % against 1.64 % (potpourri3d's tufted cover flips
+    the spine edges).  Tolerances: 1 % relative above potpourri3d away from the spine, 2.5 %
+    absolute beside it."""
+    pp3d = pytest.importorskip("potpourri3d")
+    from _meshes import book, book_distance
+
+    mesh = book(3, 24, eps=0.1)
+    solver = HeatGeodesicSolver(mesh)
+    peer = pp3d.MeshHeatMethodDistanceSolver(mesh.vertices, mesh.faces)
+    for src, beside_spine in ((mesh.n_vertices // 2, False), (mesh.n_vertices - 5, False),
+                              (30, True)):
+        exact = book_distance(mesh, src)
+        ours = mean_relative_error(solver(src), exact)
+        theirs = mean_relative_error(peer.compute_distance(src), exact)
+        assert ours < 0.025 if beside_spine else ours <= 1.01 * theirs

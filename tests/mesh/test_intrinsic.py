@@ -300,3 +300,39 @@ def test_double_keeps_non_manifold_and_inconsistent_edges(planar):
     assert np.abs(L.sum(axis=1)).max() <= 1e-12 * abs(L).max()
     assert (fold[double.faces] != np.vstack([odd.faces, odd.faces])).any()   # others flipped
     assert n == apex + 1
+
+
+def test_non_manifold_spine_is_kept_and_the_spectrum_matches_robust_laplacian():
+    """Three flat pages glued along a spine (tests/_meshes.py ``book``): the 16 spine edges
+    are non-manifold and face angles near π on every page, so their cotangent weights are
+    negative.  :func:`intrinsic_delaunay` never flips a non-manifold edge (documented in
+    the module docstring): the spine and its negative weights stay, while robust_laplacian's
+    tufted cover (Sharp & Crane 2020) flips them (all weights ≥ 0).  The spectrum does not
+    suffer: the first 30 eigenvalues (lumped mass, analytic ones from ``book_spectrum``) are
+    within 1.40 % mean / 3.08 % max of the analytic ones, robust_laplacian's within
+    1.47 % / 3.09 % (measured); tolerance: no worse than robust_laplacian's mean, and 4 %
+    at most (the O(h²) error of this 16 × 16 grid)."""
+    robust_laplacian = pytest.importorskip("robust_laplacian")
+    import scipy.linalg
+
+    from _meshes import book, book_spectrum
+
+    mesh = book(3, 16, eps=0.1)
+    spine = mesh.edges[mesh.edge_face_counts == 3]
+    assert len(spine) == 16 and (spine < 17).all()
+    idt = intrinsic_delaunay(mesh, warn=False)
+    assert {tuple(e) for e in spine.tolist()} <= edge_set(idt.faces)
+    weight = -cotan_stiffness(idt).tocsr()[spine[:, 0], spine[:, 1]]
+    assert (np.asarray(weight) < 0).all()
+    ref_L, ref_M = robust_laplacian.mesh_laplacian(np.asarray(mesh.vertices),
+                                                   np.asarray(mesh.faces))
+    assert (ref_L - sp.diags(ref_L.diagonal())).max() <= 1e-12
+    exact = book_spectrum(3, 30)[1:]
+    errors = []
+    for L, M in ((cotan_laplacian(mesh, mass="lumped", intrinsic=True).stiffness,
+                  cotan_laplacian(mesh, mass="lumped").mass), (ref_L, ref_M)):
+        vals = scipy.linalg.eigh(L.toarray(), M.toarray(), eigvals_only=True,
+                                 subset_by_index=[0, 29])[1:]
+        errors.append(np.abs(vals - exact) / exact)
+    ours, peer = errors
+    assert ours.mean() <= peer.mean() and ours.max() < 0.04
