@@ -336,3 +336,14 @@ def test_non_manifold_spine_is_kept_and_the_spectrum_matches_robust_laplacian():
         errors.append(np.abs(vals - exact) / exact)
     ours, peer = errors
     assert ours.mean() <= peer.mean() and ours.max() < 0.04
+
+
+def test_the_flipped_mesh_carries_its_own_edge_index():
+    """intrinsic_delaunay hands the flips' edge bookkeeping to the returned Mesh (its cached
+    edge index): equal to the index a fresh Mesh of the same faces computes."""
+    mesh = read_mesh(data("camel_gallop/camel-gallop-03.off"))
+    idt = intrinsic_delaunay(mesh, warn=False)
+    fresh = Mesh(idt.vertices, idt.faces, face_lengths=idt.face_lengths)
+    for ours, ref in zip(idt._edge_index, fresh._edge_index):
+        np.testing.assert_array_equal(ours, ref)
+    assert idt.mean_edge_length == fresh.mean_edge_length

@@ -49,8 +49,10 @@ def _as_cells(cells, n_vertices: int, arity: int, what: str) -> np.ndarray:
         c = int(np.flatnonzero(out.any(axis=1))[0])
         raise MeshError(f"{what[:-1]} {c} = {arr[c].tolist()} has a vertex index out of "
                         f"range [0, {n_vertices})")
-    s = np.sort(arr, axis=1)
-    rep = (s[:, 1:] == s[:, :-1]).any(axis=1)
+    rep = np.zeros(len(arr), bool)
+    for i in range(arity):                   # every pair of corners (no row sort)
+        for j in range(i + 1, arity):
+            rep |= arr[:, i] == arr[:, j]
     if rep.any():
         c = int(np.flatnonzero(rep)[0])
         raise MeshError(f"{what[:-1]} {c} = {arr[c].tolist()} repeats a vertex index")

@@ -151,6 +151,17 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     edge_ids : (m, 3) int, only when ``edge_ids`` is given: the edges of the flipped faces, a
         flipped edge keeping its id
     """
+    F, L, n_flips, n_kept, FE, keys, _ = _flip(faces, face_lengths, n_vertices, max_rounds,
+                                               edge_ids, check)
+    if edge_ids is None:
+        return F, L, n_flips, n_kept
+    return F, L, n_flips, n_kept, keys[FE]
+
+
+def _flip(faces, face_lengths, n_vertices, max_rounds, edge_ids, check):
+    """:func:`flip_to_delaunay`, also returning the flipped triangulation's edges: ``FE``
+    (m, 3), the edge id opposite each corner; per edge id its key (``min·n + max`` of its
+    vertex pair, or the given id with ``edge_ids``) and its face count."""
     F = np.array(faces, dtype=np.int64)
     L = np.array(face_lengths, dtype=np.float64)
     m = len(F)
@@ -266,9 +277,7 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     sa, sb = slots[allc, 0], slots[allc, 1]
     cs = cot[sa] + cot[sb]
     n_kept = int((cs < -DELAUNAY_TOL).sum())
-    if simplicial:
-        return F, L, n_flips, n_kept
-    return F, L, n_flips, n_kept, given[FE]
+    return F, L, n_flips, n_kept, FE, key if simplicial else given, counts
 
 
 def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool = True) -> Mesh:
@@ -313,11 +322,21 @@ def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool =
         raise ValueError(f"mollify_factor must be finite and >= 0, got {mollify_factor}")
     h = check_metric(mesh)
     lengths, _ = mollify(np.sqrt(mesh.squared_edge_lengths), h, mollify_factor)
-    faces, lengths, _, kept = flip_to_delaunay(mesh.faces, lengths, mesh.n_vertices)
+    faces, lengths, _, kept, edge_of, keys, counts = _flip(
+        mesh.faces, lengths, mesh.n_vertices, 100_000, None, None)
     if kept and warn:
         warnings.warn(f"{kept} interior edge(s) stay non-Delaunay: flipping them would "
                       "duplicate an existing edge", SpecgeoWarning, stacklevel=2)
-    return Mesh(mesh.vertices, faces, face_lengths=lengths)
+    flat = Mesh(mesh.vertices, faces, face_lengths=lengths)
+    if mesh.n_vertices < 2**31:      # the flips know the edges: no second edge index
+        order = np.argsort(keys)
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        n = max(mesh.n_vertices, 1)
+        flat.__dict__["_edge_index"] = (                 # Mesh._edge_index, cached
+            np.stack([keys[order] // n, keys[order] % n], axis=1), rank[edge_of.T.ravel()],
+            counts[order])
+    return flat
 
 
 def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.ndarray]:
