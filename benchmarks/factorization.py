@@ -1,7 +1,8 @@
 """Sparse factorization backends for ``L − σB`` (the shift-invert matrix), side by side.
 
 Measures factorization time, one-vector and 64-vector solve times and the residual for
-CHOLMOD (through the ``cholespy`` wheel), SciPy's SuperLU with the MMD(AᵀA + A) ordering
+CHOLMOD (through the ``cholespy`` wheel, and through ``cvxopt.cholmod``: AMD only, the heat
+geodesics' backend), SciPy's SuperLU with the MMD(AᵀA + A) ordering
 (what specgeo uses when Cholesky is unavailable) and with SciPy's default COLAMD ordering.
 scikit-sparse (the other CHOLMOD binding) has no wheel for this platform: 0.5 fails to
 build and 0.4.16 needs Debian's libsuitesparse-dev, which the two-command set-up cannot
@@ -26,6 +27,7 @@ from specgeo.spectrum import default_shift
 
 def backends():
     yield "cholespy (CHOLMOD)", lambda a: factorize(a, "cholespy").solve
+    yield "cvxopt (CHOLMOD, AMD)", lambda a: factorize(a, "cvxopt").solve
     yield "SuperLU, MMD(AᵀA+A)", lambda a: factorize(a, "superlu").solve
     yield "SuperLU, COLAMD", lambda a: spla.splu(a).solve
 

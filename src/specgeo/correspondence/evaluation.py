@@ -75,7 +75,8 @@ def geodesic_errors(target_mesh, predicted: PointMap, truth: PointMap, samples=N
         exact = ExactGeodesics(target_mesh)
         dist = lambda s, to: exact([s], to)  # noqa: E731  (MMP stops at the targets)
     elif geodesic == "heat":
-        solver = HeatGeodesicSolver(target_mesh)
+        # one query per distinct true vertex: the backend with the faster solves
+        solver = HeatGeodesicSolver(target_mesh, backend="cholespy")
         dist = lambda s, to: solver([s])[to]  # noqa: E731
     else:
         raise InputError(f"geodesic must be 'exact' or 'heat', got {geodesic!r}")

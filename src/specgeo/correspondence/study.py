@@ -156,7 +156,7 @@ class _GeodesicRows:
     def __init__(self, mesh, method: str):
         self.mesh, self.rows = mesh, {}
         if method == "heat":
-            solver = HeatGeodesicSolver(mesh)
+            solver = HeatGeodesicSolver(mesh, backend="cholespy")   # many rows: fast solves
             self.solve = lambda s: solver([s])
         elif method == "exact":
             self.solve = lambda s: exact_geodesic(mesh, [s])

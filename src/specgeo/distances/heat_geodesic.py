@@ -161,10 +161,10 @@ class HeatGeodesicSolver:
         all three are the same problem on a closed mesh
     backend : the Cholesky backend of the two factorizations (heat step and Poisson step;
         :func:`specgeo.linalg.factorize`).  ``"auto"`` (default) takes the one that
-        factorizes fastest, ``"cvxopt"`` when installed (3× faster to factorize than
-        ``"cholespy"`` at 40k vertices, but each query's two solves cost about 1.4× as
-        much: measured in docs/filters.md, break-even after roughly 100 queries at 40k);
-        ``"cholespy"`` for many queries on one solver
+        factorizes fastest, ``"cvxopt"`` when installed, with one AMD ordering for both
+        matrices (the precompute at 40k vertices: about half of ``"cholespy"``'s; but a
+        query costs 1.4–1.8× as much, so ``"cholespy"`` is the better choice beyond about
+        20 queries at 7k vertices and 35–60 at 40k; measured in docs/filters.md)
 
     Attributes
     ----------
