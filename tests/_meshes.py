@@ -28,14 +28,15 @@ def bumpy_sphere(subdivisions: int = 2, seed: int = 1, amplitude: float = 0.1) -
     return Mesh(m.vertices * r[:, None], m.faces)
 
 
-def book(pages: int = 3, n: int = 16, eps: float = 0.1, seed: int = 0) -> Mesh:
+def book(pages: int = 3, n: int = 16, eps: float = 0.1, seed: int = 0,
+         angles=None) -> Mesh:
     """``pages`` unit squares glued along one side (the spine, x = 0, 0 ≤ y ≤ 1): every spine
     edge is non-manifold (``pages`` faces).  Each page is the same Delaunay triangulation of
     the spine points (0, j/n), points (eps/n, (j + ½)/n) beside them and a jittered grid; with
     a small ``eps`` the angle facing each spine edge is near π (negative cotangent weights
     that only flips of the spine edges could remove).  Page p is rotated by 2πp/pages about
-    the spine (x, y) ↦ (x cos θ, y, x sin θ).  Pages are flat, so the geodesic distance is
-    analytic (:func:`book_distance`)."""
+    the spine (x, y) ↦ (x cos θ, y, x sin θ) (or by ``angles[p]``).  Pages are flat, so the
+    geodesic distance is analytic (:func:`book_distance`)."""
     h = 1.0 / n
     spine = np.column_stack([np.zeros(n + 1), np.arange(n + 1) * h])
     near = np.column_stack([np.full(n, eps * h), (np.arange(n) + 0.5) * h])
@@ -52,7 +53,7 @@ def book(pages: int = 3, n: int = 16, eps: float = 0.1, seed: int = 0) -> Mesh:
     vertices = [np.column_stack([np.zeros(s), spine[:, 1], np.zeros(s)])]
     faces = []
     for p in range(pages):
-        theta = 2 * np.pi * p / pages
+        theta = 2 * np.pi * p / pages if angles is None else angles[p]
         vertices.append(np.column_stack([rest[:, 0] * np.cos(theta), rest[:, 1],
                                          rest[:, 0] * np.sin(theta)]))
         faces.append(np.where(tri < s, tri, tri + p * len(rest)))
@@ -80,3 +81,17 @@ def book_spectrum(pages: int, k: int) -> np.ndarray:
     same = np.pi**2 * (a**2 + b**2).ravel()
     odd = np.pi**2 * ((a + 0.5) ** 2 + b**2).ravel()
     return np.sort(np.concatenate([same, np.repeat(odd, pages - 1)]))[:k]
+
+
+def tetrahedra_on_an_edge(subdivisions: int = 4, seed: int = 0) -> Mesh:
+    """A closed non-manifold surface: two tetrahedra sharing one edge (four faces on each of
+    its 2^subdivisions pieces), subdivided (trimesh) and jittered by 1 % of their size."""
+    import trimesh
+
+    v = np.array([[0, 0, 0], [1, 0, 0], [0.5, 0.9, 0.1], [0.5, 0.3, 0.8], [0.5, -0.9, 0.2],
+                  [0.5, -0.2, -0.8]], float)
+    f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3],
+                  [0, 1, 4], [0, 5, 1], [0, 4, 5], [1, 5, 4]])
+    for _ in range(subdivisions):
+        v, f = trimesh.remesh.subdivide(v, f)
+    return Mesh(v + 0.01 * np.random.default_rng(seed).standard_normal(v.shape), f)

@@ -333,21 +333,38 @@ def test_cholesky_backends_give_the_same_distances(boundary):
 
 def test_non_manifold_book_against_its_exact_distances():
     """Three flat pages glued along a spine of non-manifold edges facing angles near π
-    (tests/_meshes.py ``book``; exact distances unfold two pages into one plane).  The spine
-    edges never flip (specgeo.mesh.intrinsic): from sources away from the spine specgeo is
-    as accurate as potpourri3d (measured 1.247 % vs 1.245 %, 1.205 % vs 1.200 %), but from a
-    vertex beside the spine it is 2.15 % against 1.64 % (potpourri3d's tufted cover flips
-    the spine edges).  Tolerances: 1 % relative above potpourri3d away from the spine, 2.5 %
-    absolute beside it."""
+    (tests/_meshes.py ``book``; exact distances unfold two pages into one plane).  The solver
+    runs on the double, where the spine edges flip as in the tufted cover (Sharp & Crane
+    2020): as accurate as potpourri3d from every source (measured 1.251 % vs 1.245 %,
+    1.205 % vs 1.200 %, and beside the spine 1.643 % vs 1.643 %; with the spine kept, as
+    before, 2.15 % there).  Tolerance: 1 % relative above potpourri3d."""
     pp3d = pytest.importorskip("potpourri3d")
     from _meshes import book, book_distance
 
     mesh = book(3, 24, eps=0.1)
     solver = HeatGeodesicSolver(mesh)
+    assert solver.fold is not None
     peer = pp3d.MeshHeatMethodDistanceSolver(mesh.vertices, mesh.faces)
-    for src, beside_spine in ((mesh.n_vertices // 2, False), (mesh.n_vertices - 5, False),
-                              (30, True)):
+    for src in (mesh.n_vertices // 2, mesh.n_vertices - 5, 30):      # 30: beside the spine
         exact = book_distance(mesh, src)
         ours = mean_relative_error(solver(src), exact)
-        theirs = mean_relative_error(peer.compute_distance(src), exact)
-        assert ours < 0.025 if beside_spine else ours <= 1.01 * theirs
+        assert ours <= 1.01 * mean_relative_error(peer.compute_distance(src), exact)
+
+
+def test_closed_non_manifold_surface_runs_on_the_tufted_double():
+    """Two tetrahedra sharing an edge (closed, four faces on each spine edge): the solver
+    takes the double for the non-manifold edges although there is no boundary, and agrees
+    with potpourri3d's tufted-cover heat method to 3e-5 of the diameter (measured; on the
+    mesh's own intrinsic Delaunay triangulation, spine kept, 2e-3).  Tolerance 1e-4: the
+    two differ by potpourri3d's 1e-6 shift of the Poisson step."""
+    pp3d = pytest.importorskip("potpourri3d")
+    from _meshes import tetrahedra_on_an_edge
+
+    mesh = tetrahedra_on_an_edge(4)
+    assert len(mesh.boundary_vertices) == 0
+    solver = HeatGeodesicSolver(mesh)
+    assert solver.fold is not None
+    peer = pp3d.MeshHeatMethodDistanceSolver(mesh.vertices, mesh.faces)
+    for src in (2, 4, 100):
+        d, ref = solver(src), peer.compute_distance(src)
+        assert np.abs(d - ref).max() <= 1e-4 * ref.max()

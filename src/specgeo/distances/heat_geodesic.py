@@ -19,10 +19,11 @@ Schröder 2007, mollified as in Sharp & Crane 2020): the same vertices and surfa
 M-matrix heat step (``u > 0``, a maximum principle) and gradients in each intrinsic face's
 own 2-D layout (the flipped faces have no 3-D embedding).  This is what keeps the method
 accurate on remeshed scans with obtuse triangles (measured in docs/filters.md).  On a mesh
-with boundary the triangulation is that of the mesh's *double*
-(:func:`specgeo.mesh.delaunay_double`: two mirror copies glued along the boundary, the tufted
-cover of Sharp & Crane 2020 on which potpourri3d's robust heat method runs), so that the
-boundary edges flip too; the operators are folded back onto the mesh's vertices.  A boundary
+with boundary or non-manifold edges the triangulation is that of the mesh's *double*
+(:func:`specgeo.mesh.delaunay_double`: two mirror copies glued along the boundary, and
+around non-manifold edges each face to the next one, the tufted cover of Sharp & Crane 2020
+on which potpourri3d's robust heat method runs), so that the boundary and non-manifold
+edges flip too; the operators are folded back onto the mesh's vertices.  A boundary
 edge facing an obtuse angle otherwise keeps a negative cotangent weight (measured on the
 shrec16 holes_horse_1 mesh from boundary vertex 10: 2.67 % mean relative error unflipped,
 1.63 % on the double, as potpourri3d; docs/accuracy.md §4).
@@ -170,7 +171,8 @@ class HeatGeodesicSolver:
     ----------
     t, m : the heat time and its factor ``t / h²``
     mesh : the triangulation used (the intrinsic Delaunay one by default; on a mesh with
-        boundary its double, with 2n vertices, see :func:`specgeo.mesh.delaunay_double`)
+        boundary or non-manifold edges its double, with 2n vertices, see
+        :func:`specgeo.mesh.delaunay_double`)
     fold : (2n,) int, the input vertex of each vertex of ``mesh`` when it is the double,
         else None
     op : the cotangent :class:`~specgeo.operators.Operator` used
@@ -207,7 +209,7 @@ class HeatGeodesicSolver:
         heat_op = robust_mesh_laplacian(mesh) if robust else None
         boundary_vertices = mesh.boundary_vertices
         self.fold = None
-        if intrinsic and len(boundary_vertices):
+        if intrinsic and (len(boundary_vertices) or (mesh.edge_face_counts > 2).any()):
             self.mesh, self.fold = delaunay_double(mesh)
             self.op, self._grad, areas = _folded(self.mesh, self.fold, mesh.n_vertices, mass)
         else:

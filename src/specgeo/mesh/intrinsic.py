@@ -27,8 +27,9 @@ between inconsistently oriented faces; an edge is also kept when its flip would 
 edge that already exists (the result would no longer be a simplicial complex, which
 :class:`~specgeo.mesh.Mesh` requires).  The triangulation is then Delaunay everywhere else; a
 :class:`~specgeo.errors.SpecgeoWarning` says how many interior edges stayed non-Delaunay.
-The boundary edges flip on the *double* of the surface (:func:`delaunay_double`), which is
-what the heat method runs on for meshes with boundary.
+The boundary edges, and the non-manifold edges of an embedded mesh, flip on the *double* of
+the surface (:func:`delaunay_double`, the tufted cover of Sharp & Crane 2020), which is what
+the heat method runs on for meshes with boundary or non-manifold edges.
 """
 
 from __future__ import annotations
@@ -342,7 +343,8 @@ def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool =
 def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.ndarray]:
     """The intrinsic Delaunay triangulation of the *double* of a surface with boundary: the
     mesh and a mirror copy of it (faces reversed) glued along the boundary edges, a closed
-    surface on which the boundary edges are interior and flip like any other edge.
+    surface on which the boundary edges are interior and flip like any other edge (and the
+    non-manifold edges too, glued as below).
 
     Functions on the mesh are the mirror-symmetric functions on the double, and the
     Neumann problem on the mesh is the closed problem on the double restricted to them: with
@@ -352,8 +354,8 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     triangle meshes", SGP 2020) of a manifold mesh, on which geometry-central's (and
     potpourri3d's) robust heat method runs: a flipped boundary edge joins a vertex to its
     mirror image.  The mesh is flipped first (:func:`intrinsic_delaunay`); then only a region
-    of the double is flipped: the faces within two rings of the boundary edges and of the
-    edges that flip had to keep, with the edges given by their sides (``edge_ids`` of
+    of the double is flipped: the faces within two rings of the boundary edges, of the glued
+    non-manifold edges and of the edges that flip had to keep, with the edges given by their sides (``edge_ids`` of
     :func:`flip_to_delaunay`, so that two edges may join the same vertices) and the region's
     border held fixed; the region grows (by 2, 5, 11 … rings) until its border edges are
     Delaunay too, so the result is the flip algorithm's on the whole double.  Every vertex
@@ -362,8 +364,16 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     ``fold`` of the faces is meaningful, and only per-face quantities (areas, gradients, the
     folded matrices) of the double.  Kept: a flip that would repeat a vertex in a face (a
     self-loop of the tufted cover, at a vertex left with degree 2 by an earlier flip; 6 edges
-    of 240 000 on the 40k-vertex jittered cat of benchmarks/geodesics.py), non-manifold and
-    inconsistently oriented edges.
+    of 240 000 on the 40k-vertex jittered cat of benchmarks/geodesics.py) and inconsistently
+    oriented edges.
+
+    Non-manifold edges of an embedded mesh are glued as in the tufted cover: the faces
+    around such an edge are ordered by the angle of their third vertex about it, and each
+    side of a face (its copy on one sheet) is glued to the facing side of the next face, so
+    that these edges flip too and ``½ Pᵀ L P`` is robust_laplacian's tufted Laplacian
+    (tested on a three-page book and on two tetrahedra sharing an edge).  Kept instead: the
+    non-manifold edges of an intrinsic mesh (``face_lengths``: no embedding to order the
+    faces by) and those whose order is ambiguous (two faces at one angle, a degenerate face).
 
     Parameters
     ----------
@@ -398,6 +408,10 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     cot_sum = np.bincount(edge.ravel(), cot.ravel(), minlength=len(counts))
     # to check: the boundary edges and the edges the simplicial flips had to keep
     check = on_boundary | ((cot_sum[edge] < -DELAUNAY_TOL) & (counts[edge] == 2))
+    tufts = None if mesh.face_lengths is not None else _tufted_sides(
+        flat.vertices, faces, edge, counts, base=2 * len(counts) + 6 * m)
+    if tufts is not None:                                # and the glued non-manifold ones
+        check |= tufts[0] >= 0
     back = [0, 2, 1]                                     # reversed corner order
     double_faces = np.concatenate([faces, n + faces[:, back]])
     double_lengths = np.concatenate([lengths, lengths[:, back]])
@@ -409,7 +423,7 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
             near[faces[near[faces].any(axis=1)]] = True
         region = np.flatnonzero(near[faces].any(axis=1))
         flipped = _flip_double_region(n, faces, lengths, edge, counts, region, check, cot,
-                                      cot_sum)
+                                      cot_sum, tufts)
         if flipped is not None:
             double_faces[region], double_faces[m + region] = flipped[0]
             double_lengths[region], double_lengths[m + region] = flipped[1]
@@ -419,25 +433,89 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     return Mesh(mesh.vertices[fold], double_faces, face_lengths=double_lengths), fold
 
 
-def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot_sum):
+def _tufted_sides(vertices, faces, edge, counts, base):
+    """The gluing of the tufted cover (Sharp & Crane 2020) around the non-manifold edges:
+    ``(front, back)`` (m, 3) ids of the edge each side of a face (its copy on the front or
+    the back sheet of the double) is glued along, −1 away from non-manifold edges; ``None``
+    if there are none.  The faces around an edge are ordered by the angle of their third
+    vertex about it (in the embedding), and each side is glued to the facing side of the
+    next face: one edge per wedge, ids ``base + …``.  The two glued sides face each other
+    across their wedge, so they run in opposite directions along the edge, as a flip
+    needs.  An edge whose order is ambiguous (a degenerate face, two faces at one angle) is
+    left unglued (−1: kept as it is)."""
+    corner = counts[edge] > 2
+    if not corner.any():
+        return None
+    f, k = np.nonzero(corner)
+    a, b, c = faces[f, _NEXT[k]], faces[f, _PREV[k]], faces[f, k]
+    lo = np.minimum(a, b)
+    d = vertices[np.maximum(a, b)] - vertices[lo]
+    length = np.linalg.norm(d, axis=1)
+    d /= np.maximum(length, 1e-300)[:, None]
+    ray = vertices[c] - vertices[lo]
+    ray -= np.einsum("ij,ij->i", ray, d)[:, None] * d       # the face's direction off the edge
+    size = np.linalg.norm(ray, axis=1)
+    # +1 when the front side (the face's normal) faces increasing angle
+    normal = np.cross(vertices[b] - vertices[a], vertices[c] - vertices[a])
+    facing = np.einsum("ij,ij->i", normal, np.cross(d, ray))
+    ids = edge[f, k]
+    group = np.argsort(ids, kind="stable")
+    _, start, count = np.unique(ids[group], return_index=True, return_counts=True)
+    u = np.repeat(ray[group[start]] / size[group[start], None], count, axis=0)
+    w = np.cross(d[group], u)
+    theta = np.mod(np.arctan2(np.einsum("ij,ij->i", ray[group], w),
+                              np.einsum("ij,ij->i", ray[group], u)), 2 * np.pi)
+    member = np.repeat(np.arange(len(start)), count)
+    order = group[np.lexsort((theta, member))]              # by edge, then by angle
+    theta = np.sort(theta + 4 * np.pi * member) - 4 * np.pi * member
+    nxt = np.arange(len(order)) + 1
+    last = np.repeat(start + count - 1, count)
+    nxt[np.arange(len(order)) == last] = np.repeat(start, count)[np.arange(len(order)) == last]
+    gap = np.mod(theta[nxt] - theta, 2 * np.pi)
+    scale = np.linalg.norm(normal, axis=1)
+    sound = ((size[order] > 1e-9 * length[order]) & (gap > 1e-9)
+             & (np.abs(facing[order]) > 1e-9 * scale[order] * size[order]))
+    ok = np.repeat(np.minimum.reduceat(sound, start), count).astype(bool)
+    front = np.full(faces.shape, -1, np.int64)
+    back = np.full(faces.shape, -1, np.int64)
+    wedge = base + np.arange(len(order))
+    here, there = order[ok], order[nxt][ok]
+    up = facing[here] > 0                                   # this face's side facing the next
+    down = facing[there] > 0                                # the next face's side facing back
+    for sel, side in ((up, front), (~up, back)):
+        side[f[here[sel]], k[here[sel]]] = wedge[ok][sel]
+    for sel, side in ((down, back), (~down, front)):
+        side[f[there[sel]], k[there[sel]]] = wedge[ok][sel]
+    return front, back
+
+
+def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot_sum,
+                        tufts=None):
     """Flip the double of the faces ``region`` (both sheets) to Delaunay, its border edges
     (one face in the region) held fixed; ``None`` if a border edge ends non-Delaunay (the
     flips reached the border: retry with a larger region), else ``(front, back)`` faces and
     lengths of the region.  ``n`` vertices; ``cot`` (m, 3) and ``cot_sum`` (per edge) are the
-    mesh's."""
+    mesh's; ``tufts`` the gluing of :func:`_tufted_sides` (non-manifold edges whose faces are
+    all in the region flip as glued there; without it they are kept)."""
     E, back = len(counts), [0, 2, 1]
     e = edge[region]
     r = len(region)
     inside = np.bincount(e.ravel(), minlength=E)[e]
     border = (inside == 1) & (counts[e] == 2)
-    # sides that never flip get an id of their own: non-manifold edges, edges between
-    # inconsistently oriented faces (both sides run the same way), and the region's border
+    # sides that never flip get an id of their own: non-manifold edges (unless glued as in
+    # the tufted cover), edges between inconsistently oriented faces (both sides run the
+    # same way), and the region's border
     tail, head = faces[:, _NEXT], faces[:, _PREV]
     turn = np.bincount(edge.ravel(), np.sign(head - tail).ravel(), minlength=E)
-    fixed = border | (counts[e] > 2) | ((counts[e] == 2) & (turn[e] != 0))
+    glued = (np.zeros(e.shape, bool) if tufts is None else
+             (tufts[0][region] >= 0) & (inside == counts[e]))
+    fixed = (border | (counts[e] > 2) | ((counts[e] == 2) & (turn[e] != 0))) & ~glued
     own = 2 * E + np.arange(3 * r).reshape(r, 3)
     front_ids = np.where(fixed, own, e)
     back_ids = np.where(fixed, own + 3 * r, np.where(counts[e] == 1, e, e + E))
+    if tufts is not None:
+        front_ids = np.where(glued, tufts[0][region], front_ids)
+        back_ids = np.where(glued, tufts[1][region], back_ids)
     F, L, _, _, ids = flip_to_delaunay(
         np.concatenate([faces[region], n + faces[region][:, back]]),
         np.concatenate([lengths[region], lengths[region][:, back]]), 2 * n,
@@ -446,7 +524,7 @@ def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot
     # a border edge's sum: the outside corner's cotangent (unchanged) + the new inside one
     now = _cot(np.repeat(L, 3, axis=0), np.repeat(_areas(L), 3),
                np.tile([0, 1, 2], 2 * r)).reshape(2 * r, 3)
-    own_ids = ids >= 2 * E
+    own_ids = (ids >= 2 * E) & (ids < 2 * E + 6 * r)       # not the tufted cover's wedges
     on_border = np.zeros_like(own_ids)
     on_border[own_ids] = np.concatenate([border.ravel(), border.ravel()])[ids[own_ids] - 2 * E]
     e_b = np.concatenate([e.ravel(), e.ravel()])[ids[on_border] - 2 * E]
