@@ -355,10 +355,11 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     potpourri3d's) robust heat method runs: a flipped boundary edge joins a vertex to its
     mirror image.  The mesh is flipped first (:func:`intrinsic_delaunay`); then only a region
     of the double is flipped: the faces within two rings of the boundary edges, of the glued
-    non-manifold edges and of the edges that flip had to keep, with the edges given by their sides (``edge_ids`` of
-    :func:`flip_to_delaunay`, so that two edges may join the same vertices) and the region's
-    border held fixed; the region grows (by 2, 5, 11 … rings) until its border edges are
-    Delaunay too, so the result is the flip algorithm's on the whole double.  Every vertex
+    non-manifold edges and of the edges that flip had to keep, with the edges given by their
+    sides (``edge_ids`` of :func:`flip_to_delaunay`, so that two edges may join the same
+    vertices) and the region's border held fixed; the region grows (by 2, 5, 11 … rings)
+    until its border edges are Delaunay too, so the result is the flip algorithm's on the
+    whole double.  Every vertex
     has its own mirror copy, and the flips take a face's vertices from one side of the quad,
     so a face may hold a vertex on one sheet and its neighbour's copy on the other: only
     ``fold`` of the faces is meaningful, and only per-face quantities (areas, gradients, the
