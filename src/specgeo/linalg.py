@@ -33,6 +33,8 @@ cvxopt 1.3.3        0.169 s       8.8 ms         1.08 s        48.7 ms
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -44,19 +46,22 @@ try:  # pragma: no cover - import guard
 except ImportError:  # pragma: no cover
     cholespy = None
 
-try:  # pragma: no cover - import guard
-    import cvxopt
-    import cvxopt.amd as cvxopt_amd
-    import cvxopt.cholmod as cvxopt_cholmod
-except ImportError:  # pragma: no cover
-    cvxopt = cvxopt_amd = cvxopt_cholmod = None
-
 BACKENDS = ("cholespy", "cvxopt", "superlu")
 #: what ``backend="auto"`` prefers for an SPD matrix, by the expected number of solves
 #: (see the module docstring), the first one installed; SuperLU otherwise
 SPD_PREFERENCE = {"many": ("cholespy", "cvxopt"), "few": ("cvxopt", "cholespy")}
-_INSTALLED = {"cholespy": cholespy is not None, "cvxopt": cvxopt_cholmod is not None,
-              "superlu": True}
+_INSTALLED = {"cholespy": cholespy is not None,
+              "cvxopt": importlib.util.find_spec("cvxopt") is not None, "superlu": True}
+
+
+def _cvxopt():
+    """The cvxopt module with its ``amd`` and ``cholmod`` parts, imported on first use (it
+    is needed only by the ``"cvxopt"`` backend)."""
+    import cvxopt
+    import cvxopt.amd
+    import cvxopt.cholmod
+
+    return cvxopt
 
 
 class Factorization:
@@ -121,8 +126,9 @@ class Factorization:
         if self.backend == "superlu":
             return self._lu.solve(b)
         if self.backend == "cvxopt":
+            cvxopt = _cvxopt()
             x = cvxopt.matrix(b if b.ndim == 2 else b[:, None])     # a column-major copy
-            cvxopt_cholmod.solve(self._factor, x)                    # in place
+            cvxopt.cholmod.solve(self._factor, x)                    # in place
             x = np.array(x)
             return x if b.ndim == 2 else x[:, 0]
         rhs = np.ascontiguousarray(b if b.ndim == 2 else b[:, None])
@@ -175,6 +181,7 @@ def choose_backend(backend: str = "auto", *, spd: bool = True, solves: str = "ma
 def _cvxopt_lower(a: sp.spmatrix):
     """The lower triangle of ``a`` as a ``cvxopt.spmatrix``."""
     low = sp.tril(a, format="coo")
+    cvxopt = _cvxopt()
     return cvxopt.spmatrix(cvxopt.matrix(low.data), cvxopt.matrix(low.row.astype(np.int64)),
                            cvxopt.matrix(low.col.astype(np.int64)), a.shape)
 
@@ -201,9 +208,9 @@ def amd_ordering(matrix) -> np.ndarray:
     ImportError
         cvxopt is not installed.
     """
-    if cvxopt is None:
+    if not _INSTALLED["cvxopt"]:
         raise ImportError("amd_ordering needs cvxopt (pip install cvxopt)")
-    return np.array(cvxopt_amd.order(_cvxopt_lower(sp.csc_matrix(matrix))),
+    return np.array(_cvxopt().amd.order(_cvxopt_lower(sp.csc_matrix(matrix))),
                     dtype=np.int64).ravel()
 
 
@@ -233,23 +240,24 @@ def _cvxopt_cholesky(a: sp.csc_matrix, ordering=None):
     """CHOLMOD's supernodal ``P A Pᵀ = L Lᵀ`` of the lower triangle of ``a`` through
     ``cvxopt.cholmod``: its own AMD ordering, or ``ordering`` (CHOLMOD then tries only that:
     ``nmethods = 1``; cvxopt's options are global, so they are restored at once)."""
-    spm = _cvxopt_lower(a)
+    cvxopt, spm = _cvxopt(), _cvxopt_lower(a)
+    cholmod = cvxopt.cholmod
     if ordering is None:
-        factor = cvxopt_cholmod.symbolic(spm)
+        factor = cholmod.symbolic(spm)
     else:
         perm = np.asarray(ordering, dtype=np.int64)
         if perm.shape != (a.shape[0],) or not np.array_equal(np.sort(perm),
                                                              np.arange(a.shape[0])):
             raise ValueError(f"ordering must be a permutation of range({a.shape[0]})")
-        saved = dict(cvxopt_cholmod.options)
-        cvxopt_cholmod.options["nmethods"] = 1
+        saved = dict(cholmod.options)
+        cholmod.options["nmethods"] = 1
         try:
-            factor = cvxopt_cholmod.symbolic(spm, p=cvxopt.matrix(perm))
+            factor = cholmod.symbolic(spm, p=cvxopt.matrix(perm))
         finally:
-            cvxopt_cholmod.options.clear()
-            cvxopt_cholmod.options.update(saved)
+            cholmod.options.clear()
+            cholmod.options.update(saved)
     try:
-        cvxopt_cholmod.numeric(spm, factor)
+        cholmod.numeric(spm, factor)
     except ArithmeticError as exc:       # cvxopt reports the failed column only
         raise ValueError(f"Matrix is not positive definite! (CHOLMOD: column {exc})") from None
     return factor
