@@ -351,7 +351,8 @@ def _folded(double: Mesh, fold: np.ndarray, n: int, mass: str):
     back = [0, 2, 1]
     folded = fold[faces[:m]]
     once = (((faces[m:] == (faces[:m][:, back] + n) % (2 * n)).all(axis=1))
-            & np.isclose(lengths[m:], lengths[:m][:, back], rtol=1e-12, atol=0).all(axis=1)
+            & (np.abs(lengths[m:] - lengths[:m][:, back])
+               <= 1e-12 * np.abs(lengths[:m][:, back])).all(axis=1)
             & (folded[:, 0] != folded[:, 1]) & (folded[:, 1] != folded[:, 2])
             & (folded[:, 2] != folded[:, 0]))
     twice = np.concatenate([np.flatnonzero(~once), m + np.flatnonzero(~once)])

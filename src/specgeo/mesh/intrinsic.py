@@ -159,10 +159,11 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     return F, L, n_flips, n_kept, keys[FE]
 
 
-def _flip(faces, face_lengths, n_vertices, max_rounds, edge_ids, check):
+def _flip(faces, face_lengths, n_vertices, max_rounds, edge_ids, check, index=None):
     """:func:`flip_to_delaunay`, also returning the flipped triangulation's edges: ``FE``
     (m, 3), the edge id opposite each corner; per edge id its key (``min·n + max`` of its
-    vertex pair, or the given id with ``edge_ids``) and its face count."""
+    vertex pair, or the given id with ``edge_ids``) and its face count.  ``index``: the
+    input mesh's ``Mesh._edge_index`` when known (the same edges, not sorted again)."""
     F = np.array(faces, dtype=np.int64)
     L = np.array(face_lengths, dtype=np.float64)
     m = len(F)
@@ -170,7 +171,10 @@ def _flip(faces, face_lengths, n_vertices, max_rounds, edge_ids, check):
     # half-edge s = 3f + k is the edge of f opposite corner k, from F[f,k+1] to F[f,k+2]
     tail, head = F[:, _NEXT].ravel(), F[:, _PREV].ravel()
     simplicial = edge_ids is None
-    if simplicial:
+    if simplicial and index is not None:                       # k-major half-edges there
+        key, edge_of, counts = (index[0][:, 0] * n + index[0][:, 1],
+                                index[1].reshape(3, m).T, index[2])
+    elif simplicial:
         key_he = np.minimum(tail, head) * n + np.maximum(tail, head)
         key, edge_of, counts = np.unique(key_he, return_inverse=True, return_counts=True)
     else:
@@ -323,13 +327,15 @@ def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool =
         raise ValueError(f"mollify_factor must be finite and >= 0, got {mollify_factor}")
     h = check_metric(mesh)
     lengths, _ = mollify(np.sqrt(mesh.squared_edge_lengths), h, mollify_factor)
+    small = mesh.n_vertices < 2**31                  # Mesh._edge_index's one-key form
     faces, lengths, _, kept, edge_of, keys, counts = _flip(
-        mesh.faces, lengths, mesh.n_vertices, 100_000, None, None)
+        mesh.faces, lengths, mesh.n_vertices, 100_000, None, None,
+        mesh._edge_index if small else None)
     if kept and warn:
         warnings.warn(f"{kept} interior edge(s) stay non-Delaunay: flipping them would "
                       "duplicate an existing edge", SpecgeoWarning, stacklevel=2)
     flat = Mesh(mesh.vertices, faces, face_lengths=lengths)
-    if mesh.n_vertices < 2**31:      # the flips know the edges: no second edge index
+    if small:                        # the flips know the edges: no second edge index
         order = np.argsort(keys)
         rank = np.empty_like(order)
         rank[order] = np.arange(len(order))
