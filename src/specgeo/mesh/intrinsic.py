@@ -98,15 +98,9 @@ def _areas(l: np.ndarray) -> np.ndarray:
     return 0.25 * np.sqrt(np.maximum(2 * (a * b + b * c + c * a) - (a * a + b * b + c * c), 0))
 
 
-def _cot(l: np.ndarray, area: np.ndarray, corner: np.ndarray) -> np.ndarray:
-    """Cotangent of the angle at ``corner`` of each triangle (rows of ``l``)."""
-    r = np.arange(len(l))
-    a, b, c = l[r, corner], l[r, _NEXT[corner]], l[r, _PREV[corner]]
-    return (b * b + c * c - a * a) / (4.0 * np.maximum(area, 1e-300))
-
-
 def _corner_cots(l: np.ndarray, area: np.ndarray) -> np.ndarray:
-    """(…, 3) cotangents of all corners: :func:`_cot` of every corner at once."""
+    """(m, 3) cotangent of the angle at every corner of every triangle (rows of edge
+    lengths ``l``, ``l[:, i]`` opposite corner i; ``area`` (m,))."""
     a, b, c = l, l[:, _NEXT], l[:, _PREV]
     return (b * b + c * c - a * a) / (4.0 * np.maximum(area, 1e-300))[:, None]
 
@@ -410,8 +404,7 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     _, inverse, counts = flat._edge_index
     edge = inverse.reshape(3, m).T                       # edge opposite each corner
     on_boundary = counts[edge] == 1
-    cot = _cot(np.repeat(lengths, 3, axis=0), np.repeat(_areas(lengths), 3),
-               np.tile([0, 1, 2], m)).reshape(m, 3)
+    cot = _corner_cots(lengths, _areas(lengths))
     cot_sum = np.bincount(edge.ravel(), cot.ravel(), minlength=len(counts))
     # to check: the boundary edges and the edges the simplicial flips had to keep
     check = on_boundary | ((cot_sum[edge] < -DELAUNAY_TOL) & (counts[edge] == 2))
@@ -529,8 +522,7 @@ def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot
         edge_ids=np.concatenate([front_ids, back_ids[:, back]]),
         check=np.concatenate([check[region], check[region][:, back]]))
     # a border edge's sum: the outside corner's cotangent (unchanged) + the new inside one
-    now = _cot(np.repeat(L, 3, axis=0), np.repeat(_areas(L), 3),
-               np.tile([0, 1, 2], 2 * r)).reshape(2 * r, 3)
+    now = _corner_cots(L, _areas(L))
     own_ids = (ids >= 2 * E) & (ids < 2 * E + 6 * r)       # not the tufted cover's wedges
     on_border = np.zeros_like(own_ids)
     on_border[own_ids] = np.concatenate([border.ravel(), border.ravel()])[ids[own_ids] - 2 * E]
