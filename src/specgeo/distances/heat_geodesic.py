@@ -361,21 +361,22 @@ def _folded(double: Mesh, fold: np.ndarray, n: int, mass: str):
     pieces = [(Mesh(double.vertices[:n], folded[once], face_lengths=lengths[:m][once]),
                1.0, None),
               (Mesh(double.vertices, faces[twice], face_lengths=lengths[twice]), 0.5, copy)]
+
+    def fold_back(matrix, to_mesh):
+        return matrix if to_mesh is None else to_mesh.T @ matrix @ to_mesh
+
     stiffness = mass_matrix = 0
     grads, areas = [], []
     for piece, w, to_mesh in pieces:
         if piece.n_faces == 0:
             continue
-
-        def fold_back(matrix, to_mesh=to_mesh):
-            return matrix if to_mesh is None else to_mesh.T @ matrix @ to_mesh
-
         # the pieces' metric is the checked double's: assembled without cotan_laplacian's
         # checks (which would index the pieces' edges again)
-        stiffness = stiffness + w * fold_back(cotangent.cotan_stiffness(piece))
+        stiffness = stiffness + w * fold_back(cotangent.cotan_stiffness(piece), to_mesh)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", SpecgeoWarning)   # already warned by the stiffness
-            mass_matrix = mass_matrix + w * fold_back(cotangent.mass_matrix(piece, mass))
+            mass_matrix = mass_matrix + w * fold_back(cotangent.mass_matrix(piece, mass),
+                                                      to_mesh)
         gradient = face_gradient(piece)
         grads.append(gradient if to_mesh is None else gradient @ to_mesh)
         areas.append(w * piece.face_areas)
