@@ -36,6 +36,8 @@ def test_backends_solve_one_and_many_right_hand_sides(heat_matrix, backend):
     assert many.shape == x.shape and one.shape == x[:, 0].shape
     assert np.linalg.norm(many - x) <= 1e-9 * np.linalg.norm(x)
     np.testing.assert_allclose(one, many[:, 0], rtol=0, atol=1e-12 * np.abs(x).max())
+    strided = fac.solve(np.asfortranarray(heat_matrix @ x)[:, ::2])     # views are copied right
+    np.testing.assert_allclose(strided, many[:, ::2], rtol=0, atol=1e-12 * np.abs(x).max())
 
 
 def test_backends_agree_with_a_dense_solve():
