@@ -34,6 +34,7 @@ cvxopt 1.3.3        0.169 s       8.8 ms         1.08 s        48.7 ms
 from __future__ import annotations
 
 import importlib.util
+import threading
 
 import numpy as np
 import scipy.sparse as sp
@@ -52,6 +53,10 @@ BACKENDS = ("cholespy", "cvxopt", "superlu")
 SPD_PREFERENCE = {"many": ("cholespy", "cvxopt"), "few": ("cvxopt", "cholespy")}
 _INSTALLED = {"cholespy": cholespy is not None,
               "cvxopt": importlib.util.find_spec("cvxopt") is not None, "superlu": True}
+
+
+#: cvxopt's CHOLMOD options are one global dict: held while they are changed and used
+_CVXOPT_OPTIONS = threading.Lock()
 
 
 def _cvxopt():
@@ -239,23 +244,26 @@ def restrict_ordering(ordering, keep) -> np.ndarray:
 def _cvxopt_cholesky(a: sp.csc_matrix, ordering=None):
     """CHOLMOD's supernodal ``P A Pᵀ = L Lᵀ`` of the lower triangle of ``a`` through
     ``cvxopt.cholmod``: its own AMD ordering, or ``ordering`` (CHOLMOD then tries only that:
-    ``nmethods = 1``; cvxopt's options are global, so they are restored at once)."""
+    ``nmethods = 1``; cvxopt's options are global, so they are restored at once, under a lock
+    that other threads' analyses here wait for)."""
     cvxopt, spm = _cvxopt(), _cvxopt_lower(a)
     cholmod = cvxopt.cholmod
     if ordering is None:
-        factor = cholmod.symbolic(spm)
+        with _CVXOPT_OPTIONS:
+            factor = cholmod.symbolic(spm)
     else:
         perm = np.asarray(ordering, dtype=np.int64)
         if perm.shape != (a.shape[0],) or not np.array_equal(np.sort(perm),
                                                              np.arange(a.shape[0])):
             raise ValueError(f"ordering must be a permutation of range({a.shape[0]})")
-        saved = dict(cholmod.options)
-        cholmod.options["nmethods"] = 1
-        try:
-            factor = cholmod.symbolic(spm, p=cvxopt.matrix(perm))
-        finally:
-            cholmod.options.clear()
-            cholmod.options.update(saved)
+        with _CVXOPT_OPTIONS:
+            saved = dict(cholmod.options)
+            cholmod.options["nmethods"] = 1
+            try:
+                factor = cholmod.symbolic(spm, p=cvxopt.matrix(perm))
+            finally:
+                cholmod.options.clear()
+                cholmod.options.update(saved)
     try:
         cholmod.numeric(spm, factor)
     except ArithmeticError as exc:       # cvxopt reports the failed column only
