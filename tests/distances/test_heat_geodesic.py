@@ -310,3 +310,61 @@ def test_dirichlet_step_by_capacitance_matches_its_own_factorization(monkeypatch
     for s in (0, mesh.n_vertices // 2, int(mesh.boundary_vertices[3])):
         u, ref = by_capacitance.heat(s), direct.heat(s)
         assert np.abs(u - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("boundary", ["neumann", "average"])
+def test_cholesky_backends_give_the_same_distances(boundary):
+    """The default backend (cvxopt's CHOLMOD with one AMD ordering shared by the heat and the
+    Poisson factorization) and cholespy's CHOLMOD solve the same SPD systems: distances agree
+    to 1e-9 of the diameter (measured ~1e-13; both are backward stable, cond ≈ 1e5 here),
+    on a closed mesh, on an open one (the intrinsic double, with the capacitance matrix of
+    ``boundary="average"``), and with the tufted heat step (``robust=True``: the ordering is
+    that of the union of the two patterns)."""
+    pytest.importorskip("cvxopt")
+    for mesh, kwargs in ((icosphere(3), {}), (irregular_patch(300), {}),
+                         (irregular_patch(300), dict(robust=True, intrinsic=False))):
+        fast = HeatGeodesicSolver(mesh, boundary=boundary, **kwargs)
+        ref = HeatGeodesicSolver(mesh, boundary=boundary, backend="cholespy", **kwargs)
+        assert fast._poisson._fac.backend == "cvxopt" and ref._heat[0].backend == "cholespy"
+        for s in (0, mesh.n_vertices // 2):
+            d, dref = fast(s), ref(s)
+            assert np.abs(d - dref).max() <= 1e-9 * dref.max()
+
+
+def test_non_manifold_book_against_its_exact_distances():
+    """Three flat pages glued along a spine of non-manifold edges facing angles near π
+    (tests/_meshes.py ``book``; exact distances unfold two pages into one plane).  The solver
+    runs on the double, where the spine edges flip as in the tufted cover (Sharp & Crane
+    2020): as accurate as potpourri3d from every source (measured 1.251 % vs 1.245 %,
+    1.205 % vs 1.200 %, and beside the spine 1.643 % vs 1.643 %; with the spine kept, as
+    before, 2.15 % there).  Tolerance: 1 % relative above potpourri3d."""
+    pp3d = pytest.importorskip("potpourri3d")
+    from _meshes import book, book_distance
+
+    mesh = book(3, 24, eps=0.1)
+    solver = HeatGeodesicSolver(mesh)
+    assert solver.fold is not None
+    peer = pp3d.MeshHeatMethodDistanceSolver(mesh.vertices, mesh.faces)
+    for src in (mesh.n_vertices // 2, mesh.n_vertices - 5, 30):      # 30: beside the spine
+        exact = book_distance(mesh, src)
+        ours = mean_relative_error(solver(src), exact)
+        assert ours <= 1.01 * mean_relative_error(peer.compute_distance(src), exact)
+
+
+def test_closed_non_manifold_surface_runs_on_the_tufted_double():
+    """Two tetrahedra sharing an edge (closed, four faces on each spine edge): the solver
+    takes the double for the non-manifold edges although there is no boundary, and agrees
+    with potpourri3d's tufted-cover heat method to 3e-5 of the diameter (measured; on the
+    mesh's own intrinsic Delaunay triangulation, spine kept, 2e-3).  Tolerance 1e-4: the
+    two differ by potpourri3d's 1e-6 shift of the Poisson step."""
+    pp3d = pytest.importorskip("potpourri3d")
+    from _meshes import tetrahedra_on_an_edge
+
+    mesh = tetrahedra_on_an_edge(4)
+    assert len(mesh.boundary_vertices) == 0
+    solver = HeatGeodesicSolver(mesh)
+    assert solver.fold is not None
+    peer = pp3d.MeshHeatMethodDistanceSolver(mesh.vertices, mesh.faces)
+    for src in (2, 4, 100):
+        d, ref = solver(src), peer.compute_distance(src)
+        assert np.abs(d - ref).max() <= 1e-4 * ref.max()

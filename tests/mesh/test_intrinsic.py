@@ -270,9 +270,9 @@ def test_double_flips_the_boundary_edges_and_is_the_tufted_laplacian():
 def test_double_keeps_non_manifold_and_inconsistent_edges(planar):
     """A randomly flipped planar triangulation with one face reversed (its three edges run
     the same way on both sides; one of them is far from Delaunay, so the flips would take
-    it if allowed) and a fourth face on one of its edges (non-manifold): those edges never
-    flip on the double (both copies of the reversed face keep their vertices and lengths)
-    while others do; the folded operator is still symmetric with zero row sums, and the
+    it if allowed) and a fourth face on one of its edges (non-manifold, glued as in the
+    tufted cover): both copies of the reversed face keep their vertices and lengths while
+    other faces flip; the folded operator is still symmetric with zero row sums, and the
     double covers the area twice."""
     p, _, bad = planar
     mesh = Mesh(p, bad)
@@ -300,3 +300,73 @@ def test_double_keeps_non_manifold_and_inconsistent_edges(planar):
     assert np.abs(L.sum(axis=1)).max() <= 1e-12 * abs(L).max()
     assert (fold[double.faces] != np.vstack([odd.faces, odd.faces])).any()   # others flipped
     assert n == apex + 1
+
+
+def test_non_manifold_spine_is_kept_and_the_spectrum_matches_robust_laplacian():
+    """Three flat pages glued along a spine (tests/_meshes.py ``book``): the 16 spine edges
+    are non-manifold and face angles near π on every page, so their cotangent weights are
+    negative.  :func:`intrinsic_delaunay` never flips a non-manifold edge (documented in
+    the module docstring): the spine and its negative weights stay, while robust_laplacian's
+    tufted cover (Sharp & Crane 2020) flips them (all weights ≥ 0).  The spectrum does not
+    suffer: the first 30 eigenvalues (lumped mass, analytic ones from ``book_spectrum``) are
+    within 1.40 % mean / 3.08 % max of the analytic ones, robust_laplacian's within
+    1.47 % / 3.09 % (measured); tolerance: no worse than robust_laplacian's mean, and 4 %
+    at most (the O(h²) error of this 16 × 16 grid)."""
+    robust_laplacian = pytest.importorskip("robust_laplacian")
+    import scipy.linalg
+
+    from _meshes import book, book_spectrum
+
+    mesh = book(3, 16, eps=0.1)
+    spine = mesh.edges[mesh.edge_face_counts == 3]
+    assert len(spine) == 16 and (spine < 17).all()
+    idt = intrinsic_delaunay(mesh, warn=False)
+    assert {tuple(e) for e in spine.tolist()} <= edge_set(idt.faces)
+    weight = -cotan_stiffness(idt).tocsr()[spine[:, 0], spine[:, 1]]
+    assert (np.asarray(weight) < 0).all()
+    ref_L, ref_M = robust_laplacian.mesh_laplacian(np.asarray(mesh.vertices),
+                                                   np.asarray(mesh.faces))
+    assert (ref_L - sp.diags(ref_L.diagonal())).max() <= 1e-12
+    exact = book_spectrum(3, 30)[1:]
+    errors = []
+    for L, M in ((cotan_laplacian(mesh, mass="lumped", intrinsic=True).stiffness,
+                  cotan_laplacian(mesh, mass="lumped").mass), (ref_L, ref_M)):
+        vals = scipy.linalg.eigh(L.toarray(), M.toarray(), eigvals_only=True,
+                                 subset_by_index=[0, 29])[1:]
+        errors.append(np.abs(vals - exact) / exact)
+    ours, peer = errors
+    assert ours.mean() <= peer.mean() and ours.max() < 0.04
+
+
+def test_double_glues_non_manifold_edges_as_the_tufted_cover():
+    """On the double, the faces around a non-manifold edge are ordered by angle and each side
+    is glued to the facing side of the next face (the tufted cover of Sharp & Crane 2020), so
+    the spine edges flip: the folded operator is robust_laplacian's tufted Laplacian and
+    lumped mass to rounding (measured 2e-15), with every weight ≥ 0, on the open book and on
+    a closed surface (two tetrahedra sharing an edge, four faces on it).  Two pages at the
+    same angle make the order ambiguous: that spine is kept as it is (weights < 0)."""
+    robust_laplacian = pytest.importorskip("robust_laplacian")
+    from _meshes import book, tetrahedra_on_an_edge
+
+    for mesh in (book(3, 16, eps=0.1), tetrahedra_on_an_edge(3)):
+        L, M = _folded_matrices(mesh)
+        ref_L, ref_M = robust_laplacian.mesh_laplacian(np.asarray(mesh.vertices),
+                                                       np.asarray(mesh.faces))
+        assert abs(L - ref_L).max() <= 1e-12 * abs(ref_L).max()
+        assert abs(M - ref_M).max() <= 1e-12 * abs(ref_M).max()
+        assert sp.triu(L, 1).max() <= DELAUNAY_TOL
+    ambiguous = book(3, 8, eps=0.1, angles=[0.0, 2.0, 2.0])
+    L, _ = _folded_matrices(ambiguous)
+    spine = ambiguous.edges[ambiguous.edge_face_counts == 3]
+    assert (np.asarray(L.tocsr()[spine[:, 0], spine[:, 1]]) > 0).all()
+
+
+def test_the_flipped_mesh_carries_its_own_edge_index():
+    """intrinsic_delaunay hands the flips' edge bookkeeping to the returned Mesh (its cached
+    edge index): equal to the index a fresh Mesh of the same faces computes."""
+    mesh = read_mesh(data("camel_gallop/camel-gallop-03.off"))
+    idt = intrinsic_delaunay(mesh, warn=False)
+    fresh = Mesh(idt.vertices, idt.faces, face_lengths=idt.face_lengths)
+    for ours, ref in zip(idt._edge_index, fresh._edge_index):
+        np.testing.assert_array_equal(ours, ref)
+    assert idt.mean_edge_length == fresh.mean_edge_length

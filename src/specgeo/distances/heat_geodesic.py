@@ -19,10 +19,11 @@ Schröder 2007, mollified as in Sharp & Crane 2020): the same vertices and surfa
 M-matrix heat step (``u > 0``, a maximum principle) and gradients in each intrinsic face's
 own 2-D layout (the flipped faces have no 3-D embedding).  This is what keeps the method
 accurate on remeshed scans with obtuse triangles (measured in docs/filters.md).  On a mesh
-with boundary the triangulation is that of the mesh's *double*
-(:func:`specgeo.mesh.delaunay_double`: two mirror copies glued along the boundary, the tufted
-cover of Sharp & Crane 2020 on which potpourri3d's robust heat method runs), so that the
-boundary edges flip too; the operators are folded back onto the mesh's vertices.  A boundary
+with boundary or non-manifold edges the triangulation is that of the mesh's *double*
+(:func:`specgeo.mesh.delaunay_double`: two mirror copies glued along the boundary, and
+around non-manifold edges each face to the next one, the tufted cover of Sharp & Crane 2020
+on which potpourri3d's robust heat method runs), so that the boundary and non-manifold
+edges flip too; the operators are folded back onto the mesh's vertices.  A boundary
 edge facing an obtuse angle otherwise keeps a negative cotangent weight (measured on the
 shrec16 holes_horse_1 mesh from boundary vertex 10: 2.67 % mean relative error unflipped,
 1.63 % on the double, as potpourri3d; docs/accuracy.md §4).
@@ -59,10 +60,11 @@ import scipy.sparse as sp
 from ..errors import HeatTimeError, OperatorError, SourceError, SpecgeoWarning
 from ..filters import heat
 from ..kernels import truncated
-from ..linalg import factorize
+from ..linalg import amd_ordering, choose_backend, factorize, restrict_ordering
 from ..mesh.core import Mesh
 from ..mesh.intrinsic import check_metric, delaunay_double, intrinsic_delaunay
 from ..operators.base import Operator
+from ..operators import cotangent
 from ..operators.cotangent import cotan_laplacian
 from ..operators.pointcloud import robust_mesh_laplacian
 from ..sources import check_free
@@ -158,12 +160,19 @@ class HeatGeodesicSolver:
         input mesh (the behaviour before ``intrinsic`` existed; 2.8 % on camel-gallop-03)
     boundary : ``"neumann"`` (default), ``"average"`` or ``"dirichlet"`` for the heat step;
         all three are the same problem on a closed mesh
+    backend : the Cholesky backend of the two factorizations (heat step and Poisson step;
+        :func:`specgeo.linalg.factorize`).  ``"auto"`` (default) takes the one that
+        factorizes fastest, ``"cvxopt"`` when installed, with one AMD ordering for both
+        matrices (the precompute at 40k vertices: about half of ``"cholespy"``'s; but a
+        query costs 1.4–1.8× as much, so ``"cholespy"`` is the better choice beyond about
+        20 queries at 7k vertices and 35–60 at 40k; measured in docs/filters.md)
 
     Attributes
     ----------
     t, m : the heat time and its factor ``t / h²``
     mesh : the triangulation used (the intrinsic Delaunay one by default; on a mesh with
-        boundary its double, with 2n vertices, see :func:`specgeo.mesh.delaunay_double`)
+        boundary or non-manifold edges its double, with 2n vertices, see
+        :func:`specgeo.mesh.delaunay_double`)
     fold : (2n,) int, the input vertex of each vertex of ``mesh`` when it is the double,
         else None
     op : the cotangent :class:`~specgeo.operators.Operator` used
@@ -184,7 +193,7 @@ class HeatGeodesicSolver:
 
     def __init__(self, mesh: Mesh, t: float | None = None, m: float = 1.0,
                  mass: str = "lumped", boundary: str = "neumann", robust: bool = False,
-                 intrinsic: bool = True):
+                 intrinsic: bool = True, *, backend: str = "auto"):
         if not isinstance(mesh, Mesh):
             raise TypeError(f"mesh must be a Mesh, got {type(mesh).__name__}")
         if boundary not in BOUNDARY:
@@ -200,7 +209,7 @@ class HeatGeodesicSolver:
         heat_op = robust_mesh_laplacian(mesh) if robust else None
         boundary_vertices = mesh.boundary_vertices
         self.fold = None
-        if intrinsic and len(boundary_vertices):
+        if intrinsic and (len(boundary_vertices) or (mesh.edge_face_counts > 2).any()):
             self.mesh, self.fold = delaunay_double(mesh)
             self.op, self._grad, areas = _folded(self.mesh, self.fold, mesh.n_vertices, mass)
         else:
@@ -227,7 +236,19 @@ class HeatGeodesicSolver:
                          if use]
         if boundary != "neumann" and len(self._systems[-1]) == 0:
             raise OperatorError("the mesh has no interior vertex for the Dirichlet heat step")
-        self._poisson = GroundedLaplacian(self.op)
+        # each factorization serves a few solves: "auto" picks the fastest to factorize, and
+        # its ordering is computed once for the heat and the Poisson matrix (one pattern)
+        backend = choose_backend(backend, spd=True, solves="few")
+        order = (amd_ordering(heat_matrix if heat_op is self.op else
+                              abs(heat_matrix) + abs(self.op.stiffness))
+                 if backend == "cvxopt" else None)
+
+        def cholesky(vertices):
+            return factorize(heat_matrix[vertices][:, vertices].tocsc(), spd=True,
+                             backend=backend, ordering=None if order is None else
+                             restrict_ordering(order, vertices))
+
+        self._poisson = GroundedLaplacian(self.op, backend=backend, ordering=order)
         self.usable_t = _usable_times(self.op, self._poisson)
         lo, hi = self.usable_t
         if not lo <= self.t <= hi:
@@ -235,14 +256,13 @@ class HeatGeodesicSolver:
                           f"[{lo:.3g}, {hi:.3g}] of this mesh (1/λ_max to 1e8/λ₂): the heat "
                           "step may under- or overflow", SpecgeoWarning, stacklevel=2)
         try:
-            self._heat = [factorize(heat_matrix[v][:, v].tocsc(), spd=True)
-                          for v in self._systems[:1]]
+            self._heat = [cholesky(v) for v in self._systems[:1]]
             if len(self._systems) == 2:       # "average": Dirichlet from the Neumann factor?
                 bnd = np.flatnonzero(free & ~interior)
                 self._heat.append(
                     _Capacitance(self._heat[0], self._systems[0], self._systems[1], bnd)
                     if len(bnd) <= CAPACITANCE_MAX * np.sqrt(len(self._systems[0])) else
-                    factorize(heat_matrix[interior][:, interior].tocsc(), spd=True))
+                    cholesky(self._systems[1]))
         except (RuntimeError, ValueError) as exc:
             raise HeatTimeError(f"heat step B + tL cannot be factorized at t = {self.t:.3g} "
                                 f"(m = t/h² = {self.m:.3g}) "
@@ -331,25 +351,34 @@ def _folded(double: Mesh, fold: np.ndarray, n: int, mass: str):
     back = [0, 2, 1]
     folded = fold[faces[:m]]
     once = (((faces[m:] == (faces[:m][:, back] + n) % (2 * n)).all(axis=1))
-            & np.isclose(lengths[m:], lengths[:m][:, back], rtol=1e-12, atol=0).all(axis=1)
+            & (np.abs(lengths[m:] - lengths[:m][:, back])
+               <= 1e-12 * np.abs(lengths[:m][:, back])).all(axis=1)
             & (folded[:, 0] != folded[:, 1]) & (folded[:, 1] != folded[:, 2])
             & (folded[:, 2] != folded[:, 0]))
     twice = np.concatenate([np.flatnonzero(~once), m + np.flatnonzero(~once)])
     copy = sp.csr_matrix((np.ones(len(fold)), (np.arange(len(fold)), fold)),
                          shape=(len(fold), n))
-    identity = sp.identity(n, format="csr")
     pieces = [(Mesh(double.vertices[:n], folded[once], face_lengths=lengths[:m][once]),
-               1.0, identity),
+               1.0, None),
               (Mesh(double.vertices, faces[twice], face_lengths=lengths[twice]), 0.5, copy)]
+
+    def fold_back(matrix, to_mesh):
+        return matrix if to_mesh is None else to_mesh.T @ matrix @ to_mesh
+
     stiffness = mass_matrix = 0
     grads, areas = [], []
     for piece, w, to_mesh in pieces:
         if piece.n_faces == 0:
             continue
-        op = cotan_laplacian(piece, mass=mass)
-        stiffness = stiffness + w * (to_mesh.T @ op.stiffness @ to_mesh)
-        mass_matrix = mass_matrix + w * (to_mesh.T @ op.mass @ to_mesh)
-        grads.append(face_gradient(piece) @ to_mesh)
+        # the pieces' metric is the checked double's: assembled without cotan_laplacian's
+        # checks (which would index the pieces' edges again)
+        stiffness = stiffness + w * fold_back(cotangent.cotan_stiffness(piece), to_mesh)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SpecgeoWarning)   # already warned by the stiffness
+            mass_matrix = mass_matrix + w * fold_back(cotangent.mass_matrix(piece, mass),
+                                                      to_mesh)
+        gradient = face_gradient(piece)
+        grads.append(gradient if to_mesh is None else gradient @ to_mesh)
         areas.append(w * piece.face_areas)
     stiffness, mass_matrix = sp.csr_matrix(stiffness), sp.csr_matrix(mass_matrix)
     constrained = np.asarray(mass_matrix.sum(axis=1)).ravel() <= 0
@@ -376,7 +405,8 @@ def _usable_times(op: Operator, poisson: GroundedLaplacian, iterations: int = 3)
 
 def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
                   mass: str = "lumped", boundary: str = "neumann",
-                  robust: bool = False, intrinsic: bool = True) -> np.ndarray:
+                  robust: bool = False, intrinsic: bool = True, *,
+                  backend: str = "auto") -> np.ndarray:
     """One-shot heat-method distances to the nearest source (see
     :class:`HeatGeodesicSolver`, which reuses its factorizations for many queries).
 
@@ -386,10 +416,11 @@ def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
         The surface.
     sources : int or sequence of int
         Source vertices (the distance is to the nearest).
-    t, m, mass, boundary, robust, intrinsic
+    t, m, mass, boundary, robust, intrinsic, backend
         As in :class:`HeatGeodesicSolver`: the heat time (default ``m h²``), its factor,
         the mass kind, the boundary condition of the heat step (``"neumann"`` default),
-        the tufted heat step only, and the intrinsic Delaunay triangulation (default).
+        the tufted heat step only, the intrinsic Delaunay triangulation (default), and the
+        Cholesky backend (``"auto"``: the fastest to factorize).
 
     Returns
     -------
@@ -406,7 +437,7 @@ def heat_geodesic(mesh: Mesh, sources, t: float | None = None, m: float = 1.0,
         an unknown ``mass`` or ``boundary``.
     """
     return HeatGeodesicSolver(mesh, t=t, m=m, mass=mass, boundary=boundary,
-                              robust=robust, intrinsic=intrinsic)(sources)
+                              robust=robust, intrinsic=intrinsic, backend=backend)(sources)
 
 
 def varadhan_distance(source, p, t: float, normalize: bool = False) -> np.ndarray:

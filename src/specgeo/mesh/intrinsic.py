@@ -27,8 +27,9 @@ between inconsistently oriented faces; an edge is also kept when its flip would 
 edge that already exists (the result would no longer be a simplicial complex, which
 :class:`~specgeo.mesh.Mesh` requires).  The triangulation is then Delaunay everywhere else; a
 :class:`~specgeo.errors.SpecgeoWarning` says how many interior edges stayed non-Delaunay.
-The boundary edges flip on the *double* of the surface (:func:`delaunay_double`), which is
-what the heat method runs on for meshes with boundary.
+The boundary edges, and the non-manifold edges of an embedded mesh, flip on the *double* of
+the surface (:func:`delaunay_double`, the tufted cover of Sharp & Crane 2020), which is what
+the heat method runs on for meshes with boundary or non-manifold edges.
 """
 
 from __future__ import annotations
@@ -93,11 +94,11 @@ def _areas(l: np.ndarray) -> np.ndarray:
     return 0.25 * np.sqrt(np.maximum(2 * (a * b + b * c + c * a) - (a * a + b * b + c * c), 0))
 
 
-def _cot(l: np.ndarray, area: np.ndarray, corner: np.ndarray) -> np.ndarray:
-    """Cotangent of the angle at ``corner`` of each triangle (rows of ``l``)."""
-    r = np.arange(len(l))
-    a, b, c = l[r, corner], l[r, _NEXT[corner]], l[r, _PREV[corner]]
-    return (b * b + c * c - a * a) / (4.0 * np.maximum(area, 1e-300))
+def _corner_cots(l: np.ndarray, area: np.ndarray) -> np.ndarray:
+    """(m, 3) cotangent of the angle at every corner of every triangle (rows of edge
+    lengths ``l``, ``l[:, i]`` opposite corner i; ``area`` (m,))."""
+    a, b, c = l, l[:, _NEXT], l[:, _PREV]
+    return (b * b + c * c - a * a) / (4.0 * np.maximum(area, 1e-300))[:, None]
 
 
 def mollify(face_lengths: np.ndarray, mean_edge_length: float,
@@ -141,6 +142,18 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     edge_ids : (m, 3) int, only when ``edge_ids`` is given: the edges of the flipped faces, a
         flipped edge keeping its id
     """
+    F, L, n_flips, n_kept, FE, keys, _ = _flip(faces, face_lengths, n_vertices, max_rounds,
+                                               edge_ids, check)
+    if edge_ids is None:
+        return F, L, n_flips, n_kept
+    return F, L, n_flips, n_kept, keys[FE]
+
+
+def _flip(faces, face_lengths, n_vertices, max_rounds, edge_ids, check, index=None):
+    """:func:`flip_to_delaunay`, also returning the flipped triangulation's edges: ``FE``
+    (m, 3), the edge id opposite each corner; per edge id its key (``min·n + max`` of its
+    vertex pair, or the given id with ``edge_ids``) and its face count.  ``index``: the
+    input mesh's ``Mesh._edge_index`` when known (the same edges, not sorted again)."""
     F = np.array(faces, dtype=np.int64)
     L = np.array(face_lengths, dtype=np.float64)
     m = len(F)
@@ -148,7 +161,10 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     # half-edge s = 3f + k is the edge of f opposite corner k, from F[f,k+1] to F[f,k+2]
     tail, head = F[:, _NEXT].ravel(), F[:, _PREV].ravel()
     simplicial = edge_ids is None
-    if simplicial:
+    if simplicial and index is not None:                       # k-major half-edges there
+        key, edge_of, counts = (index[0][:, 0] * n + index[0][:, 1],
+                                index[1].reshape(3, m).T, index[2])
+    elif simplicial:
         key_he = np.minimum(tail, head) * n + np.maximum(tail, head)
         key, edge_of, counts = np.unique(key_he, return_inverse=True, return_counts=True)
     else:
@@ -174,24 +190,27 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     else:
         flippable_now = flippable
     cand = np.flatnonzero(flippable_now)
+    # face areas and the cotangent facing each half-edge, kept up to date per flip
+    A = _areas(L)
+    cot = _corner_cots(L, A).ravel()
+    skey = np.sort(key) if simplicial else None                # the existing edges, sorted
     n_flips = 0
     for _ in range(max_rounds):
         if len(cand) == 0:
             break
         sa, sb = slots[cand, 0], slots[cand, 1]
+        cot_sum = cot[sa] + cot[sb]
+        bad = np.flatnonzero(cot_sum < -DELAUNAY_TOL)          # only these can flip
+        cand, sa, sb, cot_sum = cand[bad], sa[bad], sb[bad], cot_sum[bad]
         f, k, g, j = sa // 3, sa % 3, sb // 3, sb % 3
-        Af, Ag = _areas(L[f]), _areas(L[g])
-        cot_sum = _cot(L[f], Af, k) + _cot(L[g], Ag, j)
-        bad = cot_sum < -DELAUNAY_TOL
         a, d = F[f, k], F[g, j]
         new_key = np.minimum(a, d) * n + np.maximum(a, d)
         if simplicial:
-            skey = np.sort(key)
             pos = np.minimum(np.searchsorted(skey, new_key), E - 1)
             blocked = (a == d) | (skey[pos] == new_key)
         else:   # a Δ-complex: only a face with a repeated vertex or a self-glued quad
             blocked = (a == d) | (d == F[f, _NEXT[k]]) | (d == F[f, _PREV[k]]) | (f == g)
-        viol = np.flatnonzero(bad & ~blocked)
+        viol = np.flatnonzero(~blocked)
         if len(viol) == 0:
             break
         # independent set: best-ranked candidate of both its faces; one flip per new edge
@@ -213,7 +232,7 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
         # layout: b = (0, 0), c = (l_bc, 0), a above the x axis, d below it
         xa = (l_ab**2 - l_ca**2 + l_bc**2) / (2 * l_bc)
         xd = (l_bd**2 - l_dc**2 + l_bc**2) / (2 * l_bc)
-        ya, yd = 2 * Af[sel] / l_bc, -2 * Ag[sel] / l_bc
+        ya, yd = 2 * A[f] / l_bc, -2 * A[g] / l_bc
         l_ad = np.hypot(xa - xd, ya - yd)
         e_ca, e_ab, e_bd, e_dc = FE[f, k1], FE[f, k2], FE[g, j1], FE[g, j2]
         # re-point the outer edges' half-edge slots (computed before any write)
@@ -230,7 +249,13 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
         L[g] = np.stack([l_ca, l_ad, l_dc], axis=1)
         FE[f] = np.stack([e_bd, e, e_ab], axis=1)
         FE[g] = np.stack([e_ca, e, e_dc], axis=1)
+        A[f], A[g] = _areas(L[f]), _areas(L[g])
+        cot.reshape(m, 3)[f] = _corner_cots(L[f], A[f])
+        cot.reshape(m, 3)[g] = _corner_cots(L[g], A[g])
         if simplicial:
+            skey = np.delete(skey, np.searchsorted(skey, key[e]))
+            added = np.sort(new_key[sel])
+            skey = np.insert(skey, np.searchsorted(skey, added), added)
             key[e] = new_key[sel]
         n_flips += len(e)
         # next round: the unflipped violators and the outer edges of the flipped quads
@@ -245,12 +270,9 @@ def flip_to_delaunay(faces, face_lengths, n_vertices: int, max_rounds: int = 100
     # interior manifold edges still non-Delaunay (blocked flips)
     allc = np.flatnonzero(flippable)
     sa, sb = slots[allc, 0], slots[allc, 1]
-    f, k, g, j = sa // 3, sa % 3, sb // 3, sb % 3
-    cs = _cot(L[f], _areas(L[f]), k) + _cot(L[g], _areas(L[g]), j)
+    cs = cot[sa] + cot[sb]
     n_kept = int((cs < -DELAUNAY_TOL).sum())
-    if simplicial:
-        return F, L, n_flips, n_kept
-    return F, L, n_flips, n_kept, given[FE]
+    return F, L, n_flips, n_kept, FE, key if simplicial else given, counts
 
 
 def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool = True) -> Mesh:
@@ -296,17 +318,30 @@ def intrinsic_delaunay(mesh: Mesh, mollify_factor: float = 1e-5, *, warn: bool =
     check_metric(mesh)
     h = mesh.mean_edge_length
     lengths, _ = mollify(np.sqrt(mesh.squared_edge_lengths), h, mollify_factor)
-    faces, lengths, _, kept = flip_to_delaunay(mesh.faces, lengths, mesh.n_vertices)
+    small = mesh.n_vertices < 2**31                  # Mesh._edge_index's one-key form
+    faces, lengths, _, kept, edge_of, keys, counts = _flip(
+        mesh.faces, lengths, mesh.n_vertices, 100_000, None, None,
+        mesh._edge_index if small else None)
     if kept and warn:
         warnings.warn(f"{kept} interior edge(s) stay non-Delaunay: flipping them would "
                       "duplicate an existing edge", SpecgeoWarning, stacklevel=2)
-    return Mesh(mesh.vertices, faces, face_lengths=lengths)
+    flat = Mesh(mesh.vertices, faces, face_lengths=lengths)
+    if small:                        # the flips know the edges: no second edge index
+        order = np.argsort(keys)
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        n = max(mesh.n_vertices, 1)
+        flat.__dict__["_edge_index"] = (                 # Mesh._edge_index, cached
+            np.stack([keys[order] // n, keys[order] % n], axis=1), rank[edge_of.T.ravel()],
+            counts[order])
+    return flat
 
 
 def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.ndarray]:
     """The intrinsic Delaunay triangulation of the *double* of a surface with boundary: the
     mesh and a mirror copy of it (faces reversed) glued along the boundary edges, a closed
-    surface on which the boundary edges are interior and flip like any other edge.
+    surface on which the boundary edges are interior and flip like any other edge (and the
+    non-manifold edges too, glued as below).
 
     Functions on the mesh are the mirror-symmetric functions on the double, and the
     Neumann problem on the mesh is the closed problem on the double restricted to them: with
@@ -316,18 +351,27 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     triangle meshes", SGP 2020) of a manifold mesh, on which geometry-central's (and
     potpourri3d's) robust heat method runs: a flipped boundary edge joins a vertex to its
     mirror image.  The mesh is flipped first (:func:`intrinsic_delaunay`); then only a region
-    of the double is flipped: the faces within two rings of the boundary edges and of the
-    edges that flip had to keep, with the edges given by their sides (``edge_ids`` of
-    :func:`flip_to_delaunay`, so that two edges may join the same vertices) and the region's
-    border held fixed; the region grows (by 2, 5, 11 … rings) until its border edges are
-    Delaunay too, so the result is the flip algorithm's on the whole double.  Every vertex
+    of the double is flipped: the faces within two rings of the boundary edges, of the glued
+    non-manifold edges and of the edges that flip had to keep, with the edges given by their
+    sides (``edge_ids`` of :func:`flip_to_delaunay`, so that two edges may join the same
+    vertices) and the region's border held fixed; the region grows (by 2, 5, 11 … rings)
+    until its border edges are Delaunay too, so the result is the flip algorithm's on the
+    whole double.  Every vertex
     has its own mirror copy, and the flips take a face's vertices from one side of the quad,
     so a face may hold a vertex on one sheet and its neighbour's copy on the other: only
     ``fold`` of the faces is meaningful, and only per-face quantities (areas, gradients, the
     folded matrices) of the double.  Kept: a flip that would repeat a vertex in a face (a
     self-loop of the tufted cover, at a vertex left with degree 2 by an earlier flip; 6 edges
-    of 240 000 on the 40k-vertex jittered cat of benchmarks/geodesics.py), non-manifold and
-    inconsistently oriented edges.
+    of 240 000 on the 40k-vertex jittered cat of benchmarks/geodesics.py) and inconsistently
+    oriented edges.
+
+    Non-manifold edges of an embedded mesh are glued as in the tufted cover: the faces
+    around such an edge are ordered by the angle of their third vertex about it, and each
+    side of a face (its copy on one sheet) is glued to the facing side of the next face, so
+    that these edges flip too and ``½ Pᵀ L P`` is robust_laplacian's tufted Laplacian
+    (tested on a three-page book and on two tetrahedra sharing an edge).  Kept instead: the
+    non-manifold edges of an intrinsic mesh (``face_lengths``: no embedding to order the
+    faces by) and those whose order is ambiguous (two faces at one angle, a degenerate face).
 
     Parameters
     ----------
@@ -357,11 +401,14 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     _, inverse, counts = flat._edge_index
     edge = inverse.reshape(3, m).T                       # edge opposite each corner
     on_boundary = counts[edge] == 1
-    cot = _cot(np.repeat(lengths, 3, axis=0), np.repeat(_areas(lengths), 3),
-               np.tile([0, 1, 2], m)).reshape(m, 3)
+    cot = _corner_cots(lengths, _areas(lengths))
     cot_sum = np.bincount(edge.ravel(), cot.ravel(), minlength=len(counts))
     # to check: the boundary edges and the edges the simplicial flips had to keep
     check = on_boundary | ((cot_sum[edge] < -DELAUNAY_TOL) & (counts[edge] == 2))
+    tufts = None if mesh.face_lengths is not None else _tufted_sides(
+        flat.vertices, faces, edge, counts, base=2 * len(counts) + 6 * m)
+    if tufts is not None:                                # and the glued non-manifold ones
+        check |= tufts[0] >= 0
     back = [0, 2, 1]                                     # reversed corner order
     double_faces = np.concatenate([faces, n + faces[:, back]])
     double_lengths = np.concatenate([lengths, lengths[:, back]])
@@ -373,7 +420,7 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
             near[faces[near[faces].any(axis=1)]] = True
         region = np.flatnonzero(near[faces].any(axis=1))
         flipped = _flip_double_region(n, faces, lengths, edge, counts, region, check, cot,
-                                      cot_sum)
+                                      cot_sum, tufts)
         if flipped is not None:
             double_faces[region], double_faces[m + region] = flipped[0]
             double_lengths[region], double_lengths[m + region] = flipped[1]
@@ -383,34 +430,97 @@ def delaunay_double(mesh: Mesh, mollify_factor: float = 1e-5) -> tuple[Mesh, np.
     return Mesh(mesh.vertices[fold], double_faces, face_lengths=double_lengths), fold
 
 
-def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot_sum):
+def _tufted_sides(vertices, faces, edge, counts, base):
+    """The gluing of the tufted cover (Sharp & Crane 2020) around the non-manifold edges:
+    ``(front, back)`` (m, 3) ids of the edge each side of a face (its copy on the front or
+    the back sheet of the double) is glued along, −1 away from non-manifold edges; ``None``
+    if there are none.  The faces around an edge are ordered by the angle of their third
+    vertex about it (in the embedding), and each side is glued to the facing side of the
+    next face: one edge per wedge, ids ``base + …``.  The two glued sides face each other
+    across their wedge, so they run in opposite directions along the edge, as a flip
+    needs.  An edge whose order is ambiguous (a degenerate face, two faces at one angle) is
+    left unglued (−1: kept as it is)."""
+    corner = counts[edge] > 2
+    if not corner.any():
+        return None
+    f, k = np.nonzero(corner)
+    a, b, c = faces[f, _NEXT[k]], faces[f, _PREV[k]], faces[f, k]
+    lo = np.minimum(a, b)
+    d = vertices[np.maximum(a, b)] - vertices[lo]
+    length = np.linalg.norm(d, axis=1)
+    d /= np.maximum(length, 1e-300)[:, None]
+    ray = vertices[c] - vertices[lo]
+    ray -= np.einsum("ij,ij->i", ray, d)[:, None] * d       # the face's direction off the edge
+    size = np.linalg.norm(ray, axis=1)
+    # +1 when the front side (the face's normal) faces increasing angle
+    normal = np.cross(vertices[b] - vertices[a], vertices[c] - vertices[a])
+    facing = np.einsum("ij,ij->i", normal, np.cross(d, ray))
+    ids = edge[f, k]
+    group = np.argsort(ids, kind="stable")
+    _, start, count = np.unique(ids[group], return_index=True, return_counts=True)
+    u = np.repeat(ray[group[start]] / size[group[start], None], count, axis=0)
+    w = np.cross(d[group], u)
+    theta = np.mod(np.arctan2(np.einsum("ij,ij->i", ray[group], w),
+                              np.einsum("ij,ij->i", ray[group], u)), 2 * np.pi)
+    member = np.repeat(np.arange(len(start)), count)
+    order = group[np.lexsort((theta, member))]              # by edge, then by angle
+    theta = np.sort(theta + 4 * np.pi * member) - 4 * np.pi * member
+    nxt = np.arange(len(order)) + 1
+    last = np.repeat(start + count - 1, count)
+    nxt[np.arange(len(order)) == last] = np.repeat(start, count)[np.arange(len(order)) == last]
+    gap = np.mod(theta[nxt] - theta, 2 * np.pi)
+    scale = np.linalg.norm(normal, axis=1)
+    sound = ((size[order] > 1e-9 * length[order]) & (gap > 1e-9)
+             & (np.abs(facing[order]) > 1e-9 * scale[order] * size[order]))
+    ok = np.repeat(np.minimum.reduceat(sound, start), count).astype(bool)
+    front = np.full(faces.shape, -1, np.int64)
+    back = np.full(faces.shape, -1, np.int64)
+    wedge = base + np.arange(len(order))
+    here, there = order[ok], order[nxt][ok]
+    up = facing[here] > 0                                   # this face's side facing the next
+    down = facing[there] > 0                                # the next face's side facing back
+    for sel, side in ((up, front), (~up, back)):
+        side[f[here[sel]], k[here[sel]]] = wedge[ok][sel]
+    for sel, side in ((down, back), (~down, front)):
+        side[f[there[sel]], k[there[sel]]] = wedge[ok][sel]
+    return front, back
+
+
+def _flip_double_region(n, faces, lengths, edge, counts, region, check, cot, cot_sum,
+                        tufts=None):
     """Flip the double of the faces ``region`` (both sheets) to Delaunay, its border edges
     (one face in the region) held fixed; ``None`` if a border edge ends non-Delaunay (the
     flips reached the border: retry with a larger region), else ``(front, back)`` faces and
     lengths of the region.  ``n`` vertices; ``cot`` (m, 3) and ``cot_sum`` (per edge) are the
-    mesh's."""
+    mesh's; ``tufts`` the gluing of :func:`_tufted_sides` (non-manifold edges whose faces are
+    all in the region flip as glued there; without it they are kept)."""
     E, back = len(counts), [0, 2, 1]
     e = edge[region]
     r = len(region)
     inside = np.bincount(e.ravel(), minlength=E)[e]
     border = (inside == 1) & (counts[e] == 2)
-    # sides that never flip get an id of their own: non-manifold edges, edges between
-    # inconsistently oriented faces (both sides run the same way), and the region's border
+    # sides that never flip get an id of their own: non-manifold edges (unless glued as in
+    # the tufted cover), edges between inconsistently oriented faces (both sides run the
+    # same way), and the region's border
     tail, head = faces[:, _NEXT], faces[:, _PREV]
     turn = np.bincount(edge.ravel(), np.sign(head - tail).ravel(), minlength=E)
-    fixed = border | (counts[e] > 2) | ((counts[e] == 2) & (turn[e] != 0))
+    glued = (np.zeros(e.shape, bool) if tufts is None else
+             (tufts[0][region] >= 0) & (inside == counts[e]))
+    fixed = (border | (counts[e] > 2) | ((counts[e] == 2) & (turn[e] != 0))) & ~glued
     own = 2 * E + np.arange(3 * r).reshape(r, 3)
     front_ids = np.where(fixed, own, e)
     back_ids = np.where(fixed, own + 3 * r, np.where(counts[e] == 1, e, e + E))
+    if tufts is not None:
+        front_ids = np.where(glued, tufts[0][region], front_ids)
+        back_ids = np.where(glued, tufts[1][region], back_ids)
     F, L, _, _, ids = flip_to_delaunay(
         np.concatenate([faces[region], n + faces[region][:, back]]),
         np.concatenate([lengths[region], lengths[region][:, back]]), 2 * n,
         edge_ids=np.concatenate([front_ids, back_ids[:, back]]),
         check=np.concatenate([check[region], check[region][:, back]]))
     # a border edge's sum: the outside corner's cotangent (unchanged) + the new inside one
-    now = _cot(np.repeat(L, 3, axis=0), np.repeat(_areas(L), 3),
-               np.tile([0, 1, 2], 2 * r)).reshape(2 * r, 3)
-    own_ids = ids >= 2 * E
+    now = _corner_cots(L, _areas(L))
+    own_ids = (ids >= 2 * E) & (ids < 2 * E + 6 * r)       # not the tufted cover's wedges
     on_border = np.zeros_like(own_ids)
     on_border[own_ids] = np.concatenate([border.ravel(), border.ravel()])[ids[own_ids] - 2 * E]
     e_b = np.concatenate([e.ravel(), e.ravel()])[ids[on_border] - 2 * E]
