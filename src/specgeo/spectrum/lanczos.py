@@ -40,7 +40,7 @@ ROWS = 4096  # row-chunk size for in-place basis updates
 # 472 instead of 600); 1000 × tol missed copies at k = 45 and 47 (2 562 vertices)
 GUARD_SLACK = 100.0
 
-# Block size b and basis size (as a multiple of the p = k + max(10, k/10) Ritz vectors kept
+# Block size b and basis size (as a multiple of the p = k + guard + max(10, k/10) Ritz vectors kept
 # at a restart) by k: (k below which, b, multiple).  Chosen from CPU-time measurements of
 # interleaved runs (one BLAS thread) on TOSCA cat10 (10k vertices), its 40k midpoint
 # subdivision and a 40k icosphere, k = 20 … 500 (benchmarks/README.md, "Tuning the block
@@ -110,7 +110,7 @@ def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None
     n = L.shape[0]
     b, multiple = settings(k)
     b = block or b
-    p = keep or min(k + max(10, k // 10), n // 3)
+    p = keep or min(k + guard + max(10, k // 10), n // 3)  # the guard band kept as well
     cap = basis_size or int(min(n - b, max(multiple * p, p + 16 * b)))
     cap = p + b * max(2, (cap - p) // b)  # restarts keep p columns, then whole blocks
     if cap + b > n:
