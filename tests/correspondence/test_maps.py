@@ -11,7 +11,10 @@ import pytest
 import specgeo as sg
 from specgeo.correspondence import fmap as fmap_module
 from specgeo.correspondence import FunctionalMap, PointMap, fit_functional_map, icp, zoomout
+from specgeo.correspondence.refine import best_zoomout
+from specgeo.correspondence.sampling import farthest_point_samples
 from specgeo.datasets import icosphere
+from specgeo.errors import InputError
 from specgeo.filters import heat
 from specgeo.kernels import truncated
 
@@ -150,3 +153,63 @@ def test_maps_between_shapes_of_different_areas(pair):
     noisy = FunctionalMap(C.C[:6, :6] + 0.05 * np.random.default_rng(3).standard_normal((6, 6)))
     assert np.mean(icp(noisy, bx, bz)[1].indices == ident.indices) > 0.9
     assert np.mean(zoomout(noisy, bx, bz, k=40)[1].indices == ident.indices) > 0.99
+
+
+# ---- best_zoomout: the variants scored on their point maps, only the winner finished;
+# oracle: each variant run on its own by zoomout (the same iterations)
+@pytest.fixture(scope="module")
+def start(pair):
+    X, Y, bx, by, truth = pair
+    C = truth.to_functional(by.truncate(8), bx.truncate(8))
+    noisy = FunctionalMap(C.C + 0.15 * np.random.default_rng(1).standard_normal(C.C.shape))
+    samples = (farthest_point_samples(X.vertices, 300), farthest_point_samples(Y.vertices, 300))
+    return noisy, samples
+
+
+def _same_refinement(a, b):
+    return (np.array_equal(a.pointmap.indices, b.pointmap.indices)
+            and np.allclose(a.fmap.C, b.fmap.C, rtol=0, atol=1e-12))
+
+
+@pytest.mark.parametrize("use_samples", [True, False])
+def test_best_zoomout_finishes_the_lower_scored_variant(pair, start, use_samples):
+    X, Y, bx, by, truth = pair
+    noisy, samples = start
+    samples = samples if use_samples else None
+    alone = {mode: zoomout(noisy, bx, by, k=30, samples=samples, bijective=mode == "bijective")
+             for mode in ("plain", "bijective")}
+    for values, winner in (((0.0, 1.0), "plain"), ((1.0, 0.0), "bijective")):
+        given = iter(values)                 # scores in the order of modes, whatever the map
+        won, scores = best_zoomout(noisy, bx, by, 30, lambda C: next(given), samples=samples)
+        assert scores == dict(zip(("plain", "bijective"), values))
+        assert _same_refinement(won, alone[winner])
+        assert np.mean(won.pointmap.indices == truth.indices) > 0.99
+
+
+def test_best_zoomout_scores_the_dense_point_map_at_the_initial_size(pair, start):
+    """The score sees the (k_0, k_0) B-projection of the dense dual point map: on this exact
+    isometry, recovered exactly, the true ±1-diagonal map."""
+    X, Y, bx, by, truth = pair
+    noisy, samples = start
+    seen = []
+    best_zoomout(noisy, bx, by, 30, lambda C: seen.append(C) or 0.0, samples=samples,
+                 modes=("plain",))
+    assert len(seen) == 1 and seen[0].shape == (8, 8)
+    np.testing.assert_allclose(seen[0], truth.to_functional(by.truncate(8), bx.truncate(8)).C,
+                               atol=1e-6)
+
+
+def test_best_zoomout_with_one_mode_is_zoomout(pair, start):
+    X, Y, bx, by, truth = pair
+    noisy, samples = start
+    won, scores = best_zoomout(noisy, bx, by, 25, lambda C: 1.0, samples=samples,
+                               modes=("bijective",))
+    assert scores == {"bijective": 1.0}
+    assert _same_refinement(won, zoomout(noisy, bx, by, k=25, samples=samples, bijective=True))
+
+
+@pytest.mark.parametrize("modes", [(), ("plain", "icp"), ("both",)])
+def test_best_zoomout_bad_modes(pair, start, modes):
+    X, Y, bx, by, truth = pair
+    with pytest.raises(InputError, match="modes"):
+        best_zoomout(start[0], bx, by, 25, lambda C: 0.0, modes=modes)

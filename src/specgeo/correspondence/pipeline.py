@@ -32,7 +32,7 @@ from ..errors import IndexRangeError, InputError
 from ..spectrum.basis import Basis
 from .fmap import FunctionalMapEnergy
 from .maps import FunctionalMap, PointMap, nearest_rows
-from .refine import icp, zoomout
+from .refine import best_zoomout, icp
 from .scale import unit_area
 
 METHODS = ("zoomout", "fmap", "icp", "hks", "wks", "hkc")
@@ -166,10 +166,11 @@ def match(source: Basis, target: Basis, *, method: str = "zoomout", k: int | Non
     refine : ``"best"``, ``"bijective"`` or ``"plain"``
         ZoomOut with the bijectivity term of Ren et al. 2021, the one-sided ZoomOut, or
         both, keeping the map whose induced k_init × k_init functional map has the lower
-        fitted energy (descriptors, Laplacian, commutativity, orientation): the bijective
-        one repairs discontinuities but can inherit a partial flip of its reverse start,
-        the plain one can stay in a twisted solution, and the energy tells which
-        (``info["refine_energies"]``).
+        fitted energy (descriptors, Laplacian, commutativity, orientation), measured on the
+        first dense point map of each (:func:`~specgeo.correspondence.refine.best_zoomout`;
+        only the winner is finished): the bijective one repairs discontinuities but can
+        inherit a partial flip of its reverse start, the plain one can stay in a twisted
+        solution, and the energy tells which (``info["refine_energies"]``).
     n_samples : int or None
         ZoomOut and ICP fit their maps on this many vertices of each shape (farthest points
         with meshes, else area-weighted random) and compute the dense map at the end;
@@ -254,13 +255,11 @@ def match(source: Basis, target: Basis, *, method: str = "zoomout", k: int | Non
     if method == "icp":
         C, T = icp(C, target, source, samples=samples)
     elif method == "zoomout":
-        modes = ("plain", "bijective") if refine == "best" else (refine,)
-        runs = [zoomout(C, target, source, k=k, step=zoomout_step, samples=samples,
-                        bijective=mode == "bijective") for mode in modes]
-        # the fitted objective at k_init of the map each refinement ends with
-        scores = [energy.value(T.to_functional(source, target).C[:k0, :k0]) for _, T in runs]
-        info["refine_energies"] = dict(zip(modes, scores))
-        C, T = runs[int(np.argmin(scores))]
+        # the fitted objective at k_init of the point map each refinement ends with (on
+        # the samples); only the winner is carried to every vertex
+        (C, T), info["refine_energies"] = best_zoomout(
+            C, target, source, k, energy.value, step=zoomout_step, samples=samples,
+            modes=("plain", "bijective") if refine == "best" else (refine,))
     else:
         T = C.to_pointmap(target, source)
     kt, ks = C.k_source, C.k_target

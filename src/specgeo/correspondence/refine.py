@@ -178,42 +178,124 @@ def zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k: int, *, step: 
     ValueError
         If ``k`` is outside [initial size, basis sizes] or ``step < 1``.
     """
-    from .sampling import area_weighted_samples
+    return _ZoomOut(fmap, source, target, k, step, n_samples, seed, samples,
+                    bijective).finish()
 
-    k0 = min(fmap.k_source, fmap.k_target)
-    if not k0 <= k <= min(source.k, target.k):
-        raise InputError(f"k must be in [{k0}, {min(source.k, target.k)}] (the initial "
-                         f"map's size and the bases' sizes), got {k}")
-    if step < 1:
-        raise InputError(f"step must be ≥ 1, got {step}")
-    if samples is None and n_samples is not None:
-        samples = (area_weighted_samples(source.mass, n_samples, seed),
-                   area_weighted_samples(target.mass, n_samples, seed + 1))
-    source, target, C, ratio, sx, sy = _prepare(fmap, source, target, samples)
-    exact = sx is None
-    px = source.eigenvectors if exact else source.eigenvectors[sx]
-    py = target.eigenvectors if exact else target.eigenvectors[sy]
-    qy = None if exact else _least_squares(py[:, :k])
-    qx = None if exact or not bijective else _least_squares(px[:, :k])
-    C = C[:k0, :k0]
-    # the reverse map Y → X from the point map X → Y that C itself suggests:
-    # T'(x) = argmin_y ‖Φ_Y[y] C − Φ_X[x]‖ (the images of deltas under C's adjoint)
-    Cr = _induced(py, px, nearest_rows(px[:, :k0], py[:, :k0] @ C), k0, source, qx) \
-        if bijective else None
-    for size in [*range(k0 + step, k, step), k] if k0 < k else []:
-        T = _dual(C, px, py, Cr)
-        if bijective:
-            Cr, C = (_induced(py, px, _dual(Cr, py, px, C), size, source, qx),
-                     _induced(px, py, T, size, target, qy))
+
+@deprecated_signature(keyword_only=("step", "samples", "modes"))
+def best_zoomout(fmap: FunctionalMap, source: Basis, target: Basis, k: int, score, *,
+                 step: int = 1, samples=None,
+                 modes: tuple[str, ...] = ("plain", "bijective")) -> tuple[Refinement, dict]:
+    """The ZoomOut variants of ``modes`` on one initial map, keeping the one whose point map
+    gives the lowest ``score``; only that one is carried to full resolution.
+
+    Each variant runs its iterations (:func:`zoomout`, on the samples when given), then the
+    dense dual point map of its final C, the first search of the last iteration on every
+    vertex; it is scored by ``score(C_0)``, with ``C_0`` the (k_0, k_0) map that this point
+    map induces (B-projection).  Only the lowest-scored variant goes on: the rest of its
+    last iteration and the final dense point map — one search over every vertex for the
+    one-sided ZoomOut, two for the bijective one, the searches that dominate the time of a
+    sample-based ZoomOut.  The result is the winner's :func:`zoomout` result, identical to a
+    run of that variant alone.  Without samples the first dense map is the final one.
+
+    Parameters
+    ----------
+    fmap : FunctionalMap
+        The initial map X → Y, (k_0, k_0) after truncation to its smaller size.
+    source, target : Basis
+        Φ_X and Φ_Y (at least ``k`` eigenpairs each).
+    k : int
+        The final size.
+    score : callable
+        ``score(C_0) → float`` for a (k_0, k_0) map X → Y between the unit-area bases
+        (:func:`~specgeo.correspondence.scale.unit_area`), e.g. the fitted energy
+        :meth:`~specgeo.correspondence.fmap.FunctionalMapEnergy.value`.
+    step : int
+        The increment of k.
+    samples : (source vertices, target vertices) or None
+        Fit on these vertices (module docstring).
+    modes : tuple of ``"plain"`` and ``"bijective"``
+        The variants: the one-sided ZoomOut (Melzi et al. 2019) and the bijective one
+        (Ren et al. 2021).
+
+    Returns
+    -------
+    (Refinement, dict)
+        The winner's ``(fmap, pointmap)`` as :func:`zoomout` returns it, and the score of
+        each mode.
+
+    Raises
+    ------
+    ValueError
+        On an unknown or missing mode, and as :func:`zoomout`.
+    """
+    if not modes or any(m not in ("plain", "bijective") for m in modes):
+        raise InputError(f"modes must be a non-empty tuple of 'plain' and 'bijective', got "
+                         f"{modes!r}")
+    runs = [_ZoomOut(fmap, source, target, k, step, None, 0, samples, mode == "bijective")
+            for mode in modes]
+    scores = {mode: float(score(run.initial_size_map())) for mode, run in zip(modes, runs)}
+    return runs[int(np.argmin(list(scores.values())))].finish(), scores
+
+
+class _ZoomOut:
+    """One ZoomOut run (module docstring): the iterations on the samples at construction,
+    then :meth:`finish` (the last iteration on every vertex and the dense point map)."""
+
+    def __init__(self, fmap, source, target, k, step, n_samples, seed, samples, bijective):
+        from .sampling import area_weighted_samples
+
+        k0 = min(fmap.k_source, fmap.k_target)
+        if not k0 <= k <= min(source.k, target.k):
+            raise InputError(f"k must be in [{k0}, {min(source.k, target.k)}] (the initial "
+                             f"map's size and the bases' sizes), got {k}")
+        if step < 1:
+            raise InputError(f"step must be ≥ 1, got {step}")
+        if samples is None and n_samples is not None:
+            samples = (area_weighted_samples(source.mass, n_samples, seed),
+                       area_weighted_samples(target.mass, n_samples, seed + 1))
+        source, target, C, self.ratio, sx, sy = _prepare(fmap, source, target, samples)
+        self.source, self.target, self.k, self.k0, self.bijective = (source, target, k, k0,
+                                                                     bijective)
+        self.exact = sx is None
+        px = source.eigenvectors if self.exact else source.eigenvectors[sx]
+        py = target.eigenvectors if self.exact else target.eigenvectors[sy]
+        qy = None if self.exact else _least_squares(py[:, :k])
+        qx = None if self.exact or not bijective else _least_squares(px[:, :k])
+        C = C[:k0, :k0]
+        # the reverse map Y → X from the point map X → Y that C itself suggests:
+        # T'(x) = argmin_y ‖Φ_Y[y] C − Φ_X[x]‖ (the images of deltas under C's adjoint)
+        Cr = _induced(py, px, nearest_rows(px[:, :k0], py[:, :k0] @ C), k0, source, qx) \
+            if bijective else None
+        for size in [*range(k0 + step, k, step), k] if k0 < k else []:
+            T = _dual(C, px, py, Cr)
+            if bijective:
+                Cr, C = (_induced(py, px, _dual(Cr, py, px, C), size, source, qx),
+                         _induced(px, py, T, size, target, qy))
+            else:
+                C = _induced(px, py, T, size, target, qy)
+        self.C, self.Cr = C, Cr
+        self._dense = None
+
+    def initial_size_map(self) -> np.ndarray:
+        """The (k_0, k_0) map induced (B-projection) by the dense dual point map of the
+        current C — the first search of the last iteration on every vertex, or, without
+        samples, the final point map — kept for :meth:`finish`."""
+        fx, fy = self.source.eigenvectors, self.target.eigenvectors
+        self._dense = _dual(self.C, fx, fy, self.Cr)
+        return _induced(fx, fy, self._dense, self.k0, self.target)
+
+    def finish(self) -> Refinement:
+        C, Cr, k = self.C, self.Cr, self.k
+        fx, fy = self.source.eigenvectors, self.target.eigenvectors
+        T = self._dense if self._dense is not None else _dual(C, fx, fy, Cr)
+        if self.exact:
+            return Refinement(FunctionalMap(self.ratio * C), PointMap(T, self.source.n))
+        # one last iteration at k on every vertex, exact B-projections
+        if self.bijective:
+            Cr, C = (_induced(fy, fx, _dual(Cr, fy, fx, C), k, self.source),
+                     _induced(fx, fy, T, k, self.target))
         else:
-            C = _induced(px, py, T, size, target, qy)
-    fx, fy = source.eigenvectors, target.eigenvectors
-    if not exact:     # one last iteration at k on every vertex, exact B-projections
-        T = _dual(C, fx, fy, Cr)
-        if bijective:
-            Cr, C = (_induced(fy, fx, _dual(Cr, fy, fx, C), k, source),
-                     _induced(fx, fy, T, k, target))
-        else:
-            C = _induced(fx, fy, T, k, target)
-    T = _dual(C, fx, fy, Cr)
-    return Refinement(FunctionalMap(ratio * C), PointMap(T, source.n))
+            C = _induced(fx, fy, T, k, self.target)
+        return Refinement(FunctionalMap(self.ratio * C), PointMap(_dual(C, fx, fy, Cr),
+                                                                 self.source.n))
