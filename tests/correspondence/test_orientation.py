@@ -94,3 +94,17 @@ def test_intrinsic_symmetry_of_a_mirror_symmetric_figure():
     err = ev.geodesic_errors(m, S, PointMap(mirror, m.n_vertices), x, geodesic="heat")
     assert err.mean() < 0.03
     assert np.mean(S.indices == np.arange(m.n_vertices)) < 0.1
+
+
+def test_degenerate_faces_add_nothing():
+    """A zero-area face (on a copy of one of its vertices) contributes 0, as its gradients
+    do, although the values of f differ along its edges."""
+    m = bumpy_sphere(2)
+    a, b = m.faces[0, :2]
+    v = np.vstack([m.vertices, m.vertices[a]])
+    degenerate = sg.Mesh(v, np.vstack([m.faces, [a, m.n_vertices, b]]))
+    rng = np.random.default_rng(1)
+    f, phi = rng.standard_normal((len(v), 4)), rng.standard_normal((len(v), 7))
+    ref = orientation_operators(m, phi[:-1], f[:-1])
+    assert np.allclose(orientation_operators(degenerate, phi, f), ref, rtol=0,
+                       atol=1e-14 * np.abs(ref).max())

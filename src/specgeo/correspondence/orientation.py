@@ -21,7 +21,9 @@ Its weak form against a piecewise-linear h, ``∫ h O_f(g) = Σ_t (h̄_t a_t)(O_
 
     Ô_f = Φᵀ B O_f Φ = (1/6) Σ_t (Σ_{j∈t} Φ_j)ᵀ (Σ_{i∈t} ⟨∇f_t, e_i⟩ Φ_i),
 
-free of face areas, hence of the units when Φ is the unit-area basis.  It is the operator of
+free of face areas, hence of the units when Φ is the unit-area basis.  f is linear on each
+face, so ``⟨∇f_t, e_i⟩`` is the difference of f along the edge e_i (for e_0 = v_2 − v_1:
+``f_2 − f_1``), computed as such.  It is the operator of
 pyFM's ``get_orientation_op`` (with the same lumped face-to-vertex weights), compared in
 ``tests/correspondence/test_orientation.py``.
 """
@@ -75,13 +77,18 @@ def orientation_operators(mesh: Mesh, eigenvectors, descriptors) -> np.ndarray:
         raise InputError(f"{phi.shape[0]} eigenvector rows and {d.shape[0]} descriptor rows "
                          f"for a mesh of {mesh.n_vertices} vertices")
     F = mesh.faces
-    grads = face_gradients(mesh, d)                                   # (m, 3, q)
-    dots = np.einsum("mid,mdq->miq", _opposite_edges(mesh), grads)    # ⟨∇f_t, e_i⟩
+    v = mesh.vertices
+    cross = np.cross(v[F[:, 1]] - v[F[:, 0]], v[F[:, 2]] - v[F[:, 0]])
+    live = (np.einsum("md,md->m", cross, cross) > 0)[:, None]        # degenerate faces: 0
+    # ⟨∇f_t, e_i⟩ is the difference of f along the edge e_i (f is linear on the face)
+    values = d[F]                                                     # (m, 3 corners, q)
+    dots = np.stack([values[:, (i + 2) % 3] - values[:, (i + 1) % 3] for i in range(3)],
+                    axis=2) * live[:, :, None]                        # (m, q, 3 edges)
     corners = phi[F]                                                  # (m, 3, k)
     summed = corners.sum(axis=1) / 6.0                                # (m, k)
-    k = phi.shape[1]
-    out = np.zeros((k * k, d.shape[1]))
-    for i in range(3):                  # one (k², m) × (m, q) product per corner
-        outer = (summed[:, :, None] * corners[:, i, None, :]).reshape(len(F), k * k)
-        out += outer.T @ dots[:, i, :]
-    return out.T.reshape(d.shape[1], k, k)
+    # Ô_f[a, l] = Σ_t summed[t, a] Σ_i ⟨∇f_t, e_i⟩ Φ_l(v_i): per face (q, 3) × (3, k), then
+    # one (k, m) × (m, q k) product
+    weighted = np.matmul(dots, corners)                               # (m, q, k)
+    k, q = phi.shape[1], d.shape[1]
+    out = summed.T @ weighted.reshape(len(F), q * k)                  # (k, q k)
+    return np.ascontiguousarray(out.reshape(k, q, k).transpose(1, 0, 2))
