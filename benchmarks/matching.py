@@ -10,8 +10,9 @@ known for every one):
 * FAUST registrations (``../shared/data/faust``, file index = 10·subject + pose, one template
   so the truth is the identity) within and across subjects, at native scale (≈ 1 m), scaled
   by 100 and by 0.01, and with the target remeshed (quadric decimation to 3 500 vertices, a
-  manifold result — at 3 000 one non-manifold edge made heat geodesics negative; the
-  truth of a source vertex is the coarse vertex its target vertex collapsed into);
+  manifold result — at 3 000 one non-manifold edge made heat geodesics negative, and
+  registrations 36, 45 and 49 give a non-manifold edge at 3 500; the truth of a source
+  vertex is the coarse vertex its target vertex collapsed into);
 * TOSCA-like units: the SGA18 lion (``selfsymm/lion09``) → pyFM's ``lion-00`` (the same
   5 000-vertex connectivity, another pose; identity truth) scaled by 100 to area ≈ 5·10³;
   TOSCA wolf0 (area 2·10⁴) → a rigidly moved, renumbered copy (an exact isometry); TOSCA
@@ -223,7 +224,7 @@ PAIRS = {
     "faust 00→10 ×100": lambda: faust(0, 10, 100.0),
     "faust 13→21 ×0.01": lambda: faust(13, 21, 0.01),
     "faust 10→13 remeshed target": lambda: faust_remeshed(10, 13),
-    "faust 36→45 remeshed target": lambda: faust_remeshed(36, 45),
+    "faust 49→21 remeshed target": lambda: faust_remeshed(49, 21),
     "lion09→lion-00 ×100 (TOSCA units)": lion,
     "wolf0 → moved copy (TOSCA units)": wolf_isometry,
     "cat10 → split, moved copy ×0.5 (TOSCA units)":
@@ -245,7 +246,7 @@ PARTIAL_PAIRS = {
 }
 #: targets measured with exact (MMP) geodesics: on the decimated FAUST mesh, with its thin
 #: triangles, heat-method distances from some sources go negative (down to −0.95 of √area)
-EXACT_GEODESICS = {"faust 10→13 remeshed target", "faust 36→45 remeshed target",
+EXACT_GEODESICS = {"faust 10→13 remeshed target", "faust 49→21 remeshed target",
                    "homer → decimated (native units)"}
 
 
