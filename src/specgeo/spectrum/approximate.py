@@ -21,7 +21,7 @@ After Nasikun, Brandt & Hildebrandt, *Fast Approximation of Laplace–Beltrami E
    1.8e-3, 1.4e-3 for radius_factor 2, 3, 4 at m = 5k; 8.7e-3, 9.1e-4, 1.5e-4 at m = 10k).
    The cost grows with both (nnz(U) ∝ radius_factor²).
 3. **Reduced problem**: ``(Uᵀ L U) x = λ (Uᵀ B U) x``, m×m sparse, solved by
-   :func:`~specgeo.spectrum.eigenbasis` (dense below 1500 samples, shift-invert Lanczos
+   :func:`~specgeo.spectrum.eigenbasis` (dense below 800 samples, shift-invert Lanczos
    above); ``Φ = U X`` is B-orthonormal because X is ``UᵀBU``-orthonormal.  By the min–max
    principle (the space is a subspace of the mesh's), each approximate eigenvalue is ≥ the
    mesh eigenvalue of the same index.

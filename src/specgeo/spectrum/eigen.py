@@ -36,7 +36,14 @@ from ..operators.base import Operator
 from .basis import Basis
 from .lanczos import block_lanczos
 
-DENSE_LIMIT = 1500
+# auto solves densely up to DENSE_LIMIT free vertices, and up to DENSE_WHEN_WIDE when 3k
+# exceeds them (too many pairs for the block Lanczos' basis; ARPACK is slower there).
+# Measured (thread CPU, one BLAS thread): tube figures of 922 / 1 322 / 1 822 vertices,
+# k = 50: dense 0.16 / 0.41 / 0.94 s, Lanczos 0.07 / 0.06 / 0.11 s; k = 200: dense 0.25 /
+# 0.53 / 1.22 s, Lanczos 0.23 / 0.27 / 0.36 s; a 642-vertex icosphere, k = 30: 0.047 vs
+# 0.046 s, k = 200: 0.107 vs 0.135 s
+DENSE_LIMIT = 800
+DENSE_WHEN_WIDE = 3000
 METHODS = ("auto", "lanczos", "arpack", "dense")
 
 
@@ -205,7 +212,8 @@ def eigenbasis(op: Operator, k: int, *, method: str = "auto", sigma: float | Non
 
     Parameters
     ----------
-    method : ``"auto"`` (dense up to 1500 free vertices, else ``"lanczos"``, whose block
+    method : ``"auto"`` (dense up to 800 free vertices, or 3000 when k exceeds a third of
+        them; else ``"lanczos"``, whose block
         and basis sizes follow :data:`specgeo.spectrum.lanczos.SETTINGS`: measured in
         benchmarks/README.md to be at least as fast as ARPACK for every k from 20 to 500),
         ``"lanczos"`` (block Lanczos, :mod:`~specgeo.spectrum.lanczos`; ARPACK when
@@ -249,7 +257,9 @@ def eigenbasis(op: Operator, k: int, *, method: str = "auto", sigma: float | Non
     if not (np.isfinite(L.data).all() and np.isfinite(B.data).all()):
         raise ValueError("operator has non-finite entries")
     if method == "auto":
-        method = "dense" if len(free) <= DENSE_LIMIT else "lanczos"
+        wide = 3 * k > len(free)
+        method = ("dense" if len(free) <= (DENSE_WHEN_WIDE if wide else DENSE_LIMIT)
+                  else "lanczos")
     if method == "lanczos" and 3 * k > len(free):
         method = "arpack"  # the block basis needs room: about 2.5 k vectors
     if method == "arpack" and k >= len(free) - 2:
