@@ -1,7 +1,8 @@
 """Partial shapes matched to full shapes: partial functional maps vs the full pipeline.
 
     python benchmarks/partial_matching.py [--samples 500] [--quick] [--out partial_results.json]
-                                          [--docs docs/correspondence.md]
+                                          [--methods partial,pfm,full,pyfm]
+                                          [--reuse OLD.json] [--docs docs/correspondence.md]
 
 Pairs (part → full):
 
@@ -32,7 +33,9 @@ worse, issue 11).  Errors: normalized geodesic error (heat-method geodesics on t
 divided by √area(full)) on ``--samples`` random part vertices.  Region IoU: the estimated
 region (η ≥ ½) against the true one (FAUST: the kept vertices; SHREC: full vertices within two
 part edge lengths of a ground-truth point; the better of truth and symmetric truth).
-Seconds include the eigenbases.
+Seconds include the eigenbases.  ``--reuse OLD.json`` copies the columns of the methods not
+run (errors, seconds, region IoU of PFM) from the rows of the same pairs in an earlier results
+file, and says so in the JSON's ``reused`` entry (pyFM takes ≈ 100 s a pair).
 """
 
 from __future__ import annotations
@@ -192,6 +195,21 @@ def table(rows) -> str:
     return head + "\n".join(lines) + "\n"
 
 
+def reuse_columns(rows, path, methods) -> dict:
+    """Copy into ``rows`` the keys of the methods not in ``methods`` (``pfm_…``, ``pyfm_…``,
+    ``full_…``) from the rows of the same pairs in the results file ``path``; returns
+    ``{"file": path, "methods": [...], "pairs": n}`` for the JSON."""
+    old = {r["pair"]: r for r in json.loads(Path(path).read_text())["rows"]}
+    others = [m for m in COLUMNS if m not in methods and m != "partial"]
+    pairs = 0
+    for row in rows:
+        source = old.get(row["pair"], {})
+        copied = {k: v for k, v in source.items() if any(k.startswith(m + "_") for m in others)}
+        row.update(copied)
+        pairs += bool(copied)
+    return {"file": str(path), "methods": others, "pairs": pairs}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--samples", type=int, default=500)
@@ -201,6 +219,7 @@ def main():
                     help="comma-separated subset of " + ",".join(COLUMNS))
     ap.add_argument("--out", default=str(Path(__file__).parent / "partial_results.json"))
     ap.add_argument("--docs", help="rewrite the table between the markers of this file")
+    ap.add_argument("--reuse", help="results JSON to copy the methods not run from")
     args = ap.parse_args()
     shrec = SHREC[::5] if args.quick else SHREC
     faust = FAUST[:2] if args.quick else FAUST
@@ -235,11 +254,13 @@ def main():
         rows.append(run_pair(name, part, meshes[b], [truth], [region], args.samples,
                               methods, sym))
         print(json.dumps(rows[-1]), flush=True)
+    reused = reuse_columns(rows, args.reuse, methods) if args.reuse else {}
     text = table(rows)
     print(text)
     Path(args.out).write_text(json.dumps({
         "rows": rows, "samples": args.samples, "machine": platform.processor() or platform.machine(),
-        "note": "2 CPU cores shared with other jobs; one BLAS thread"}, indent=1))
+        "note": "2 CPU cores shared with other jobs; one BLAS thread", "reused": reused},
+        indent=1))
     if args.docs:
         doc = Path(args.docs).read_text()
         a, b = doc.index(START) + len(START), doc.index(END)

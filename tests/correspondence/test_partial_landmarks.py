@@ -125,13 +125,16 @@ def matched(cut):
 
 
 def test_match_partial_from_landmarks_on_the_cut(cut, matched):
-    """The default (landmarks) maps the cut tube figure at mean error < 0.06 (measured 0.035;
-    init="pfm" on the same pair: 0.349) with the region's IoU > 0.8 (measured 0.97)."""
+    """The default (landmarks, densified) maps the cut tube figure at mean error < 0.04
+    (measured 0.019, 0.035 before densification; init="pfm" on the same pair: 0.349) with the
+    region's IoU > 0.8; the first landmark hypothesis is kept, orientation-preserving."""
     part, full, kept, *_ = cut
     truth = PointMap(kept, full.n_vertices)
     err = ev.geodesic_errors(full, matched.pointmap, truth, geodesic="heat").mean()
     assert matched.info["init"] == "landmarks" and matched.info["landmarks"] >= 4
-    assert err < 0.06
+    assert matched.info["hypothesis"] == 0 and matched.info["orientation"] > 0.5
+    assert matched.info["dense_landmarks"] > matched.info["landmarks"]
+    assert err < 0.04
     region = np.zeros(full.n_vertices, bool)
     region[kept] = True
     assert ev.region_iou(matched.region, region) > 0.8
@@ -158,11 +161,11 @@ def test_match_partial_options_and_fallback(cut, monkeypatch):
     refined = match_partial(part, full, 40, k_init=20, refine=True, n_energies=ENERGIES)
     err = ev.geodesic_errors(full, refined.pointmap, PointMap(kept, full.n_vertices),
                              geodesic="heat").mean()
-    assert err < 0.06                                       # measured 0.033
+    assert err < 0.06                                       # measured 0.028
 
     def none_found(*args, **kwargs):
         raise PartialShapeError("only 2 geodesically consistent matches")
 
-    monkeypatch.setattr(landmarks, "consistent_landmarks", none_found)
+    monkeypatch.setattr(landmarks, "landmark_hypotheses", none_found)
     fallback = match_partial(part, full, 20, k_init=10, n_energies=ENERGIES, iterations=1)
     assert fallback.info["init"] == "pfm" and len(fallback.info["energies"]) == 1

@@ -158,7 +158,8 @@ def consistent_landmarks(part: Mesh, full: Mesh, part_descriptors, full_descript
                          band: float = 0.08, sigma: float = 0.05, separation: float = 0.02,
                          tolerance: float = 0.03, detour: float = 1.0,
                          min_landmarks: int = 4) -> Landmarks:
-    """Sparse geodesically consistent matches part → full (module docstring, steps 1–3).
+    """Sparse geodesically consistent matches part → full (module docstring, steps 1–3): the
+    first hypothesis of :func:`landmark_hypotheses`.
 
     Parameters
     ----------
@@ -196,6 +197,57 @@ def consistent_landmarks(part: Mesh, full: Mesh, part_descriptors, full_descript
     PartialShapeError
         if fewer than ``min_landmarks`` consistent matches are found.
     """
+    return landmark_hypotheses(part, full, part_descriptors, full_descriptors, n_hypotheses=1,
+                               n_samples=n_samples, n_candidates=n_candidates, n_pool=n_pool,
+                               band=band, sigma=sigma, separation=separation,
+                               tolerance=tolerance, detour=detour,
+                               min_landmarks=min_landmarks)[0]
+
+
+def landmark_hypotheses(part: Mesh, full: Mesh, part_descriptors, full_descriptors, *,
+                        n_hypotheses: int = 4, suppression: float = 0.1, n_samples: int = 50,
+                        n_candidates: int = 10, n_pool: int = 1000, band: float = 0.08,
+                        sigma: float = 0.05, separation: float = 0.02, tolerance: float = 0.03,
+                        detour: float = 1.0, min_landmarks: int = 4) -> list[Landmarks]:
+    """Several geodesically consistent landmark sets, each from a different region of the
+    full shape: the first is the spectral matching of all candidate assignments (module
+    docstring, steps 1–3); each further one repeats it without the assignments whose
+    full-shape point lies within ``suppression`` of a landmark of an earlier set.
+
+    A small part (a limb) can fit several regions of the full shape consistently, and the
+    principal eigenvector picks one of them: on SHREC'16 ``cuts_michael_1`` (a leg, 13 % of
+    the area) the first set maps at mean error 0.288 and the second at 0.068.  Which to keep
+    is decided by :func:`~specgeo.correspondence.partial.match_partial` from intrinsic scores
+    of their dense maps (:mod:`.map_scores`).
+
+    Parameters
+    ----------
+    part, full : Mesh
+        the part and the full shape, in the same units.
+    part_descriptors, full_descriptors : ndarray (n_part, q), (n_full, q)
+        per-vertex descriptors, comparable between the shapes.
+    n_hypotheses : int
+        the most landmark sets returned (fewer when the candidates run out).
+    suppression : float
+        geodesic radius on the full shape around the landmarks of earlier sets in which
+        later sets take no landmark.
+    n_samples, n_candidates, n_pool, band, sigma, separation, tolerance, detour, min_landmarks
+        as in :func:`consistent_landmarks`.
+
+    Returns
+    -------
+    list of Landmarks, the spectral-matching solution first.
+
+    Raises
+    ------
+    PartialShapeError
+        if the first set has fewer than ``min_landmarks`` consistent matches.
+    InputError
+        if ``n_hypotheses`` < 1 or ``suppression`` is negative.
+    """
+    if n_hypotheses < 1 or not suppression >= 0:
+        raise InputError(f"need n_hypotheses ≥ 1 and suppression ≥ 0, got {n_hypotheses}, "
+                         f"{suppression}")
     dm = np.asarray(part_descriptors, dtype=np.float64)
     dn = np.asarray(full_descriptors, dtype=np.float64)
     graph_m, graph_n = edge_graph(part), edge_graph(full)
@@ -219,18 +271,27 @@ def consistent_landmarks(part: Mesh, full: Mesh, part_descriptors, full_descript
     pair_m = dist_m[:, X][np.ix_(first, first)]
     pair_n = dist_n[:, targets][np.ix_(which, which)]
     close = pair_n < separation
-    A = np.exp(-_excess(pair_m, pair_n, detour) ** 2 / (2 * sigma ** 2))
-    A[(first[:, None] == first[None, :]) | close] = 0.0
-    chosen = spectral_matching(A, first, which, conflict=close)
-    if len(chosen) < min_landmarks:
-        raise PartialShapeError(f"only {len(chosen)} geodesically consistent matches between "
-                                f"the part and the full shape (need {min_landmarks})")
-    keep = chosen[_prune(pair_m[np.ix_(chosen, chosen)], pair_n[np.ix_(chosen, chosen)],
-                         tolerance, min_landmarks, detour)]
-    distortion = np.median(_excess(pair_m[np.ix_(keep, keep)], pair_n[np.ix_(keep, keep)],
-                                   detour), axis=1)
-    return Landmarks(X[first[keep]], second[keep], dist_m[first[keep]], dist_n[which[keep]],
-                     distortion)
+    affinity = np.exp(-_excess(pair_m, pair_n, detour) ** 2 / (2 * sigma ** 2))
+    affinity[(first[:, None] == first[None, :]) | close] = 0.0
+    alive = np.ones(len(first), bool)
+    sets = []
+    while len(sets) < n_hypotheses and alive.sum() >= min_landmarks:
+        live = np.flatnonzero(alive)
+        chosen = live[spectral_matching(affinity[np.ix_(live, live)], first[live], which[live],
+                                        conflict=close[np.ix_(live, live)])]
+        if len(chosen) < min_landmarks:
+            break
+        keep = chosen[_prune(pair_m[np.ix_(chosen, chosen)], pair_n[np.ix_(chosen, chosen)],
+                             tolerance, min_landmarks, detour)]
+        distortion = np.median(_excess(pair_m[np.ix_(keep, keep)], pair_n[np.ix_(keep, keep)],
+                                       detour), axis=1)
+        sets.append(Landmarks(X[first[keep]], second[keep], dist_m[first[keep]],
+                              dist_n[which[keep]], distortion))
+        alive &= ~(dist_n[which[keep]][:, second] < suppression).any(axis=0)
+    if not sets:
+        raise PartialShapeError(f"fewer than {min_landmarks} geodesically consistent matches "
+                                "between the part and the full shape")
+    return sets
 
 
 def landmark_pointmap(landmarks: Landmarks, tau: float | None = None,
@@ -264,3 +325,50 @@ def landmark_pointmap(landmarks: Landmarks, tau: float | None = None,
         fm, fn = np.exp(-fm / tau), np.exp(-fn / tau)
     cand = np.arange(fn.shape[0]) if candidates is None else np.asarray(candidates, np.int64)
     return cand[nearest_rows(fm, fn[cand])]
+
+
+def densify_landmarks(part: Mesh, full: Mesh, landmarks: Landmarks, indices, *,
+                      count: int) -> Landmarks:
+    """The landmarks plus new ones taken from a dense map: the farthest-point samples x of the
+    part (``count`` of them, those already landmarks left out) matched to their images
+    ``indices[x]``, with their distance fields.
+
+    A few consistent landmarks (10–30) span a coarse distance embedding: with the true
+    images of 15 or 40 well-spread part samples it maps the FAUST and holed SHREC'16 parts
+    at mean error 0.04–0.09, with the landmarks of spectral matching at 0.06–0.15.  Each new
+    landmark sits where :func:`landmark_pointmap` already put it, but its distance field
+    anchors the map of the vertices around it; two rounds (40, then 80 samples) take the
+    mean error of the 12 SHREC'16 pairs from 0.086 to 0.061 and of 6 FAUST cuts from 0.130
+    to 0.102 (docs/correspondence.md).
+
+    Parameters
+    ----------
+    part, full : Mesh
+        the part and the full shape, in the units of ``landmarks``.
+    landmarks : Landmarks
+        the current landmarks.
+    indices : array_like (n_part,) of int
+        the dense map part → full (full-shape vertex of each part vertex).
+    count : int
+        farthest-point samples of the part to add (before removing existing landmarks).
+
+    Returns
+    -------
+    Landmarks — the old ones first; ``distortion`` recomputed over all.
+
+    Raises
+    ------
+    InputError
+        if ``indices`` has not one entry per part vertex or ``count`` < 1.
+    """
+    T = np.asarray(indices, dtype=np.int64)
+    if T.shape != (part.n_vertices,) or count < 1:
+        raise InputError(f"need one image per part vertex ({part.n_vertices}) and count ≥ 1, "
+                         f"got {T.shape}, {count}")
+    new = np.setdiff1d(farthest_point_samples(part.vertices, count), landmarks.part)
+    x = np.r_[landmarks.part, new]
+    y = np.r_[landmarks.full, T[new]]
+    dist_m = np.vstack([landmarks.part_distances, dijkstra(edge_graph(part), indices=new)])
+    dist_n = np.vstack([landmarks.full_distances, dijkstra(edge_graph(full), indices=T[new])])
+    distortion = np.median(np.abs(dist_m[:, x] - dist_n[:, y]), axis=1)
+    return Landmarks(x, y, dist_m, dist_n, distortion)

@@ -86,6 +86,10 @@ MIN_PART_RATIO = 0.01
 #: the initial maps of :func:`match_partial`
 INITS = ("landmarks", "pfm")
 
+#: farthest-point sample counts of the rounds of landmark densification
+#: (:func:`~specgeo.correspondence.landmarks.densify_landmarks`) in :func:`match_partial`
+DENSIFY = (40, 80)
+
 #: full-shape eigenfunctions of the pullback of the landmark map that partial ZoomOut
 #: starts from (``refine=True``)
 LANDMARK_K = 10
@@ -394,15 +398,22 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
                   init: str = "landmarks", operator=None, n_energies: int = 100,
                   iterations: int = 5, slant_weight: float = 1.0, laplacian_weight: float = 1e-2,
                   area_weight: float = 10.0, perimeter_weight: float = 1e-2,
-                  zoomout_step: int = 5, refine: bool = False) -> PartialMatch:
+                  zoomout_step: int = 5, refine: bool = False,
+                  n_hypotheses: int = 4) -> PartialMatch:
     """Dense correspondence from a part to a full shape, refined by partial ZoomOut (Melzi et
     al. 2019) from one of two initial maps:
 
     * ``init="landmarks"`` (default): geodesically consistent sparse matches
-      (:func:`~specgeo.correspondence.landmarks.consistent_landmarks`, spectral matching of
-      descriptor candidates) and the dense map of their geodesic proximities
-      (:func:`~specgeo.correspondence.landmarks.landmark_pointmap`); where fewer than four
-      consistent matches exist it falls back to ``"pfm"`` (``info["init"]`` says which ran);
+      (:func:`~specgeo.correspondence.landmarks.landmark_hypotheses`, spectral matching of
+      descriptor candidates, up to ``n_hypotheses`` sets in different regions of the full
+      shape) and the dense map of their geodesic distances
+      (:func:`~specgeo.correspondence.landmarks.landmark_pointmap`); the first set is kept
+      unless a later one beats it on both intrinsic scores of its dense map — geodesic
+      distortion and descriptor residual (:mod:`.map_scores`) — without reversing the
+      orientation (:func:`~specgeo.correspondence.orientation.landmark_orientation` ≥ 0);
+      the kept set is then densified from its own map in the rounds of :data:`DENSIFY`
+      (:func:`~specgeo.correspondence.landmarks.densify_landmarks`); where fewer than four consistent matches exist it falls back to ``"pfm"``
+      (``info["init"]`` says which ran);
     * ``init="pfm"``: the partial functional map of Rodolà et al. 2017 from descriptors (module
       docstring).
 
@@ -431,6 +442,8 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
         ``"landmarks"`` only: refine the landmark map by partial ZoomOut from its pullback on
         :data:`LANDMARK_K` eigenfunctions. Off by default: on the SHREC'16 cuts the landmark
         map is the more accurate (docs/correspondence.md).
+    n_hypotheses : int
+        ``"landmarks"`` only: landmark sets compared (1: the spectral-matching set alone).
 
     Returns
     -------
@@ -444,7 +457,7 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     InputError
         for an unknown ``init`` or ``k_init`` outside [3, k].
     """
-    from .landmarks import consistent_landmarks, landmark_pointmap
+    from . import landmarks as sparse
 
     t0 = time.perf_counter()
     if init not in INITS:
@@ -458,11 +471,19 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     landmarks = None
     if init == "landmarks":
         try:
-            landmarks = consistent_landmarks(M, N, probes_m[:, :-1], probes_n[:, :-1])
+            sets = sparse.landmark_hypotheses(M, N, probes_m[:, :-1], probes_n[:, :-1],
+                                              n_hypotheses=n_hypotheses)
         except PartialShapeError:
             info["init"] = "pfm"
+        else:
+            landmarks, T, scores = _choose_landmarks(M, N, sets, probes_m, probes_n)
+            info.update(scores, landmarks=len(landmarks.part))
+            for count in DENSIFY:
+                landmarks = sparse.densify_landmarks(M, N, landmarks, T, count=count)
+                T = sparse.landmark_pointmap(landmarks)
+            info["dense_landmarks"] = len(landmarks.part)
     if landmarks is not None:
-        T = PointMap(landmark_pointmap(landmarks), full.n)
+        T = PointMap(T, full.n)
         r = slanted_rank(part.eigenvalues, full.eigenvalues, k_init)
         if refine:
             fmap, T = partial_zoomout(pullback(T, part, full, LANDMARK_K, 1.0), part, full, k,
@@ -470,7 +491,7 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
         else:
             fmap = FunctionalMap(pullback(T, part, full, k))
         eta = map_footprint(N, T, 2 * M.mean_edge_length)
-        info.update(landmarks=len(landmarks.part), n_candidates=full.n)
+        info["n_candidates"] = full.n
     else:
         C, eta, history = partial_functional_map(
             part, full, N, probes_m, probes_n, k_init, iterations=iterations,
@@ -487,6 +508,43 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
                 full.eigenvectors[:, :fmap.k_source])
     return PartialMatch(T, fmap, eta, ratio, r, *features,
                         seconds=time.perf_counter() - t0, info=info)
+
+
+def _choose_landmarks(part: Mesh, full: Mesh, sets, probes_part, probes_full):
+    """The landmark set of :func:`match_partial` and its dense map: the first of ``sets``
+    unless a later one has both a lower geodesic distortion and a lower descriptor residual
+    and does not reverse the orientation (then the one of lowest distortion among those).
+
+    Measured on the 18 benchmark pairs (docs/correspondence.md) with 4 sets: only SHREC'16
+    ``cuts_michael_1`` switches (second set, mean error 0.288 → 0.068); the first set has the
+    lower distortion on 13 pairs, and of the five others three are mirrored (landmark
+    orientation < 0, e.g. FAUST ``ball 017→000``: distortion 0.152 < 0.161, error 0.569)
+    or farther in descriptors (``plane 024→000``: 0.073 < 0.077, error 0.744).
+
+    Returns
+    -------
+    (Landmarks, ndarray (n_part,) map, dict of scores for ``info``)
+    """
+    from .landmarks import landmark_pointmap
+    from .map_scores import descriptor_residual, geodesic_distortion
+    from .orientation import landmark_orientation
+    from .sampling import farthest_point_samples
+
+    samples = farthest_point_samples(part.vertices, 100)
+    maps = [landmark_pointmap(s) for s in sets]
+    distortion = [geodesic_distortion(part, full, T, samples=samples) for T in maps]
+    residual = [descriptor_residual(probes_part, probes_full, T) for T in maps]
+    best = 0
+    for h in np.argsort(distortion):
+        if h == 0 or not (distortion[h] < distortion[0] and residual[h] < residual[0]):
+            continue
+        if landmark_orientation(part, full, sets[h]) >= 0:
+            best = int(h)
+            break
+    scores = {"hypotheses": len(sets), "hypothesis": best,
+              "distortion": distortion[best], "descriptor_residual": residual[best],
+              "orientation": landmark_orientation(part, full, sets[best])}
+    return sets[best], maps[best], scores
 
 
 def map_footprint(full_mesh: Mesh, pointmap: PointMap, radius: float) -> np.ndarray:
