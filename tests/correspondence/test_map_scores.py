@@ -1,4 +1,4 @@
-"""Ground-truth-free scores of partial maps (geodesic distortion, descriptor residual), the
+"""The ground-truth-free score of partial maps (geodesic distortion), the
 orientation agreement of landmark triplets, the landmark hypotheses they choose from and
 the densification of landmarks, on the generated tube figure cut in two (the fixture of
 test_partial_landmarks)."""
@@ -15,7 +15,7 @@ from specgeo.correspondence.landmarks import (
     landmark_hypotheses,
     landmark_pointmap,
 )
-from specgeo.correspondence.map_scores import descriptor_residual, geodesic_distortion
+from specgeo.correspondence.map_scores import geodesic_distortion
 from specgeo.correspondence.orientation import landmark_orientation
 from specgeo.correspondence.partial import _probes, partial_bases, submesh
 from specgeo.correspondence.registration import edge_graph
@@ -57,16 +57,6 @@ def test_geodesic_distortion_known_values(cut):
         geodesic_distortion(M, N, kept[:-1])
     with pytest.raises(InputError, match="two samples"):
         geodesic_distortion(M, N, kept, samples=[0])
-
-
-def test_descriptor_residual_known_values():
-    rng = np.random.default_rng(0)
-    f = rng.random((20, 3))
-    assert descriptor_residual(f, f, np.arange(20)) == 0.0
-    g = f + np.array([3.0, 0.0, 4.0])                     # every difference has norm 5
-    assert descriptor_residual(f, g, np.arange(20)) == pytest.approx(5.0)
-    with pytest.raises(InputError, match="do not fit"):
-        descriptor_residual(f, g[:, :2], np.arange(20))
 
 
 def test_landmark_orientation_of_direct_and_reversed_matches(cut):

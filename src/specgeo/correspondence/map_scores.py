@@ -1,23 +1,19 @@
-"""Ground-truth-free scores of a point map from a part (or a shape) into a full shape, to
+"""A ground-truth-free score of a point map from a part (or a shape) into a full shape, to
 choose between candidate maps.
 
-* :func:`geodesic_distortion` — an isometry preserves geodesic distances, so the mean relative
-  distortion of the pairwise distances of farthest-point samples,
-  ``mean_{i<j} |d_M(x_i, x_j) − d_N(T x_i, T x_j)| / d_M(x_i, x_j)``, is 0 for the true map of
-  an isometric pair and grows with every fold, tear or shift (the criterion of
-  Bronstein, Bronstein & Kimmel, "Generalized multidimensional scaling: a framework for
-  isometry-invariant partial surface matching", PNAS 103(5), 2006, evaluated on a given map).
-  Measured on SHREC'16 ``cuts_michael_1`` (mean normalized geodesic error → score): the
-  landmark map 0.288 → 0.235, the second landmark hypothesis 0.068 → 0.219, the true map
-  0.048; on ``cuts_centaur_1`` the landmark map 0.009 → 0.024.
-* :func:`descriptor_residual` — the mean descriptor difference ``‖f_M(x) − f_N(T x)‖`` over
-  the part's vertices: a map that is near-isometric but lands in the wrong place (a limb on
-  another limb) keeps a larger residual.
+An isometry preserves geodesic distances, so the mean relative distortion of the pairwise
+distances of farthest-point samples (:func:`geodesic_distortion`),
+``mean_{i<j} |d_M(x_i, x_j) − d_N(T x_i, T x_j)| / d_M(x_i, x_j)``, is 0 for the true map of an
+isometric pair and grows with every fold, tear or shift (the criterion of Bronstein,
+Bronstein & Kimmel, "Generalized multidimensional scaling: a framework for
+isometry-invariant partial surface matching", PNAS 103(5), 2006, evaluated on a given map).
+Measured on SHREC'16 ``cuts_michael_1`` (mean normalized geodesic error → score, maps of
+densified landmarks): the first landmark hypothesis 0.287 → 0.148, the second 0.035 →
+0.057, the true map 0.048; on ``cuts_centaur_1`` 0.002 → 0.004.
 
-Neither score can tell a map from its composition with an intrinsic symmetry (a left–right
-flip): both are intrinsic.  :func:`~specgeo.correspondence.orientation.landmark_orientation`
-can.  Both are free of the shapes' units when the geodesic distances are (the relative
-distortion is a ratio; the residual is in the descriptors' units).
+The score cannot tell a map from its composition with an intrinsic symmetry (a left–right
+flip): it is intrinsic.  :func:`~specgeo.correspondence.orientation.landmark_orientation`
+can.  It is a ratio of lengths, free of the shapes' units.
 """
 
 from __future__ import annotations
@@ -71,29 +67,3 @@ def geodesic_distortion(part: Mesh, full: Mesh, indices, *, n_samples: int = 100
     ok = d_part[i, j] > 0
     return float(np.mean(np.abs(d_part[i, j] - d_full[i, j])[ok] / d_part[i, j][ok]))
 
-
-def descriptor_residual(part_descriptors, full_descriptors, indices) -> float:
-    """Mean descriptor difference ``mean_x ‖f_M(x) − f_N(T x)‖`` of a point map.
-
-    Parameters
-    ----------
-    part_descriptors, full_descriptors : ndarray (n_part, q), (n_full, q)
-        comparable per-vertex descriptors.
-    indices : array_like (n_part,) of int
-        the map: full-shape vertex of each part vertex.
-
-    Returns
-    -------
-    float ≥ 0 (0 when every vertex lands on a vertex with its descriptor).
-
-    Raises
-    ------
-    InputError
-        if the shapes of the arguments do not fit together.
-    """
-    dm = np.asarray(part_descriptors, dtype=np.float64)
-    dn = np.asarray(full_descriptors, dtype=np.float64)
-    T = np.asarray(indices, dtype=np.int64)
-    if dm.ndim != 2 or dn.ndim != 2 or dm.shape[1] != dn.shape[1] or T.shape != (len(dm),):
-        raise InputError(f"descriptors {dm.shape}, {dn.shape} and map {T.shape} do not fit")
-    return float(np.linalg.norm(dm - dn[T], axis=1).mean())

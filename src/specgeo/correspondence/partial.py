@@ -90,6 +90,10 @@ INITS = ("landmarks", "pfm")
 #: (:func:`~specgeo.correspondence.landmarks.densify_landmarks`) in :func:`match_partial`
 DENSIFY = (40, 80)
 
+#: :func:`match_partial` prefers a later landmark hypothesis to the first only when its
+#: densified map's geodesic distortion is below this fraction of the first's
+SWITCH_DISTORTION = 0.8
+
 #: full-shape eigenfunctions of the pullback of the landmark map that partial ZoomOut
 #: starts from (``refine=True``)
 LANDMARK_K = 10
@@ -406,13 +410,13 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     * ``init="landmarks"`` (default): geodesically consistent sparse matches
       (:func:`~specgeo.correspondence.landmarks.landmark_hypotheses`, spectral matching of
       descriptor candidates, up to ``n_hypotheses`` sets in different regions of the full
-      shape) and the dense map of their geodesic distances
-      (:func:`~specgeo.correspondence.landmarks.landmark_pointmap`); the first set is kept
-      unless a later one beats it on both intrinsic scores of its dense map — geodesic
-      distortion and descriptor residual (:mod:`.map_scores`) — without reversing the
-      orientation (:func:`~specgeo.correspondence.orientation.landmark_orientation` ≥ 0);
-      the kept set is then densified from its own map in the rounds of :data:`DENSIFY`
-      (:func:`~specgeo.correspondence.landmarks.densify_landmarks`); where fewer than four consistent matches exist it falls back to ``"pfm"``
+      shape), each densified from its own dense map in the rounds of :data:`DENSIFY`
+      (:func:`~specgeo.correspondence.landmarks.densify_landmarks`,
+      :func:`~specgeo.correspondence.landmarks.landmark_pointmap`); the first set is kept
+      unless a later one's map has a geodesic distortion (:mod:`.map_scores`) below
+      :data:`SWITCH_DISTORTION` times the first's without reversing the orientation
+      (:func:`~specgeo.correspondence.orientation.landmark_orientation` ≥ 0);
+      where fewer than four consistent matches exist it falls back to ``"pfm"``
       (``info["init"]`` says which ran);
     * ``init="pfm"``: the partial functional map of Rodolà et al. 2017 from descriptors (module
       docstring).
@@ -476,12 +480,8 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
         except PartialShapeError:
             info["init"] = "pfm"
         else:
-            landmarks, T, scores = _choose_landmarks(M, N, sets, probes_m, probes_n)
-            info.update(scores, landmarks=len(landmarks.part))
-            for count in DENSIFY:
-                landmarks = sparse.densify_landmarks(M, N, landmarks, T, count=count)
-                T = sparse.landmark_pointmap(landmarks)
-            info["dense_landmarks"] = len(landmarks.part)
+            landmarks, T, scores = _choose_landmarks(M, N, sets)
+            info.update(scores)
     if landmarks is not None:
         T = PointMap(T, full.n)
         r = slanted_rank(part.eigenvalues, full.eigenvalues, k_init)
@@ -510,41 +510,51 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
                         seconds=time.perf_counter() - t0, info=info)
 
 
-def _choose_landmarks(part: Mesh, full: Mesh, sets, probes_part, probes_full):
-    """The landmark set of :func:`match_partial` and its dense map: the first of ``sets``
-    unless a later one has both a lower geodesic distortion and a lower descriptor residual
-    and does not reverse the orientation (then the one of lowest distortion among those).
+def _choose_landmarks(part: Mesh, full: Mesh, sets):
+    """The landmarks of :func:`match_partial` and their dense map: each set of ``sets`` is
+    densified from its own map (the rounds of :data:`DENSIFY`) and the first is kept unless
+    another one's map has a geodesic distortion (:func:`~.map_scores.geodesic_distortion`)
+    below :data:`SWITCH_DISTORTION` times the first's and its sparse matches do not reverse
+    the orientation (:func:`~.orientation.landmark_orientation` ≥ 0); then the one of lowest
+    distortion among those.  A margin, not the bare minimum, because a left–right flip is as
+    isometric as the true map and the orientation agreement of a few landmarks is noisy.
 
-    Measured on the 18 benchmark pairs (docs/correspondence.md) with 4 sets: only SHREC'16
-    ``cuts_michael_1`` switches (second set, mean error 0.288 → 0.068); the first set has the
-    lower distortion on 13 pairs, and of the five others three are mirrored (landmark
-    orientation < 0, e.g. FAUST ``ball 017→000``: distortion 0.152 < 0.161, error 0.569)
-    or farther in descriptors (``plane 024→000``: 0.073 < 0.077, error 0.744).
+    Measured on the 18 benchmark pairs with 4 sets (docs/correspondence.md): SHREC'16
+    ``cuts_michael_1`` switches to its second set (distortion 0.057 against 0.148; mean
+    error 0.287 → 0.035) and FAUST ``ball 000→024`` to its second (0.065 against 0.099;
+    0.269 → 0.062); the first set has the lowest distortion on 14 pairs, and on FAUST
+    ``plane 024→000`` the mirrored second set is within 2 % of it (0.055 against 0.056).
 
     Returns
     -------
     (Landmarks, ndarray (n_part,) map, dict of scores for ``info``)
     """
-    from .landmarks import landmark_pointmap
-    from .map_scores import descriptor_residual, geodesic_distortion
+    from .landmarks import densify_landmarks, landmark_pointmap
+    from .map_scores import geodesic_distortion
     from .orientation import landmark_orientation
     from .sampling import farthest_point_samples
 
     samples = farthest_point_samples(part.vertices, 100)
-    maps = [landmark_pointmap(s) for s in sets]
+    dense, maps = [], []
+    for landmarks in sets:
+        T = landmark_pointmap(landmarks)
+        for count in DENSIFY:
+            landmarks = densify_landmarks(part, full, landmarks, T, count=count)
+            T = landmark_pointmap(landmarks)
+        dense.append(landmarks)
+        maps.append(T)
     distortion = [geodesic_distortion(part, full, T, samples=samples) for T in maps]
-    residual = [descriptor_residual(probes_part, probes_full, T) for T in maps]
     best = 0
     for h in np.argsort(distortion):
-        if h == 0 or not (distortion[h] < distortion[0] and residual[h] < residual[0]):
-            continue
+        if h == 0 or distortion[h] >= SWITCH_DISTORTION * distortion[0]:
+            break
         if landmark_orientation(part, full, sets[h]) >= 0:
             best = int(h)
             break
-    scores = {"hypotheses": len(sets), "hypothesis": best,
-              "distortion": distortion[best], "descriptor_residual": residual[best],
-              "orientation": landmark_orientation(part, full, sets[best])}
-    return sets[best], maps[best], scores
+    scores = {"hypotheses": len(sets), "hypothesis": best, "distortion": distortion[best],
+              "orientation": landmark_orientation(part, full, sets[best]),
+              "landmarks": len(sets[best].part), "dense_landmarks": len(dense[best].part)}
+    return dense[best], maps[best], scores
 
 
 def map_footprint(full_mesh: Mesh, pointmap: PointMap, radius: float) -> np.ndarray:
