@@ -3,6 +3,7 @@
     python benchmarks/partial_matching.py [--samples 500] [--quick] [--out partial_results.json]
                                           [--methods partial,pfm,full,pyfm]
                                           [--reuse OLD.json] [--docs docs/correspondence.md]
+    python benchmarks/partial_matching.py --from RESULTS.json [--docs docs/correspondence.md]
 
 Pairs (part → full):
 
@@ -35,7 +36,9 @@ region (η ≥ ½) against the true one (FAUST: the kept vertices; SHREC: full v
 part edge lengths of a ground-truth point; the better of truth and symmetric truth).
 Seconds include the eigenbases.  ``--reuse OLD.json`` copies the columns of the methods not
 run (errors, seconds, region IoU of PFM) from the rows of the same pairs in an earlier results
-file, and says so in the JSON's ``reused`` entry (pyFM takes ≈ 100 s a pair).
+file, and says so in the JSON's ``reused`` entry (pyFM takes ≈ 100 s a pair).  ``--from
+RESULTS.json`` runs nothing: it prints the table of a results file (and rewrites the docs
+table with ``--docs``).
 """
 
 from __future__ import annotations
@@ -220,7 +223,14 @@ def main():
     ap.add_argument("--out", default=str(Path(__file__).parent / "partial_results.json"))
     ap.add_argument("--docs", help="rewrite the table between the markers of this file")
     ap.add_argument("--reuse", help="results JSON to copy the methods not run from")
+    ap.add_argument("--from", dest="source", help="results JSON to tabulate; runs nothing")
     args = ap.parse_args()
+    if args.source:
+        text = table(json.loads(Path(args.source).read_text())["rows"])
+        print(text)
+        if args.docs:
+            write_docs(args.docs, text)
+        return
     shrec = SHREC[::5] if args.quick else SHREC
     faust = FAUST[:2] if args.quick else FAUST
     methods = args.methods.split(",")
@@ -262,9 +272,14 @@ def main():
         "note": "2 CPU cores shared with other jobs; one BLAS thread", "reused": reused},
         indent=1))
     if args.docs:
-        doc = Path(args.docs).read_text()
-        a, b = doc.index(START) + len(START), doc.index(END)
-        Path(args.docs).write_text(doc[:a] + "\n" + text + doc[b:])
+        write_docs(args.docs, text)
+
+
+def write_docs(path, text):
+    """Replace the table between the partial-benchmark markers of ``path`` by ``text``."""
+    doc = Path(path).read_text()
+    a, b = doc.index(START) + len(START), doc.index(END)
+    Path(path).write_text(doc[:a] + "\n" + text + doc[b:])
 
 
 if __name__ == "__main__":
