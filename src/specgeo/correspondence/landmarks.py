@@ -30,6 +30,11 @@ distances 0.009–0.016; proximities ``exp(−d/τ)``, τ = 0.2, 0.016–0.034; 
 partial ZoomOut 0.009–0.060 (ZoomOut's spectral nearest neighbours near the cut are the
 less accurate); docs/correspondence.md has the table.
 
+:func:`landmark_hypotheses` repeats steps 2–3 away from the landmarks already found (a small
+part can fit several regions of the full shape consistently), and :func:`densify_landmarks`
+adds farthest-point samples of the part at their images under the dense map, which anchors
+the embedding between the sparse landmarks (SHREC'16 mean error 0.086 → 0.061).
+
 All lengths are in the units of the shapes. :func:`~specgeo.correspondence.partial.
 match_partial` calls this on shapes scaled to area(full) = 1, so the defaults are fractions of
 √area(full).

@@ -2,11 +2,13 @@
 
 :func:`match_partial` starts by default from geodesically consistent landmarks
 (:mod:`.landmarks`: the descriptor candidates of interior part samples, chosen by spectral
-matching of their pairwise geodesic distances, and the dense map of the landmarks' distance
-fields) and returns that map with its footprint on N as the region.  Descriptors alone do not
-find the part's region: on SHREC'16 the energy below, started from WKS, converged to regions
-with lower energy than the true one (docs/correspondence.md, partial section: mean error on
-the 12 SHREC'16 pairs 0.211 with PFM, 0.105 with landmarks).  The partial functional map
+matching of their pairwise geodesic distances, several such sets in different regions of N,
+each densified from the dense map of its landmarks' distance fields, the set kept by the
+geodesic distortion of its map and the orientation of its landmark triplets) and returns that
+map with its footprint on N as the region.  Descriptors alone do not find the part's region:
+on SHREC'16 the energy below, started from WKS, converged to regions with lower energy than
+the true one (docs/correspondence.md, partial section: mean error on the 12 SHREC'16 pairs
+0.211 with PFM, 0.105 with one landmark set, 0.061 with the hypotheses and densification).  The partial functional map
 below stays available as ``init="pfm"`` and is the fallback where fewer than four
 consistent landmarks exist.
 
