@@ -53,6 +53,11 @@ def test_geodesic_distortion_known_values(cut):
     true = geodesic_distortion(M, N, kept)
     shifted = geodesic_distortion(M, N, np.roll(kept, M.n_vertices // 3))
     assert true < 0.05 and shifted > 5 * true
+    # two disjoint copies of the full shape: part samples sent to both are infinitely apart
+    twice = Mesh(np.vstack([N.vertices, N.vertices + 10.0]), np.vstack([N.faces, N.faces + N.n_vertices]))
+    split = np.where(np.arange(M.n_vertices) % 2 == 0, kept, kept + N.n_vertices)
+    assert geodesic_distortion(M, twice, split) == np.inf
+    assert geodesic_distortion(M, twice, kept) == pytest.approx(geodesic_distortion(M, N, kept))
     with pytest.raises(InputError, match="one full-shape vertex"):
         geodesic_distortion(M, N, kept[:-1])
     with pytest.raises(InputError, match="two samples"):

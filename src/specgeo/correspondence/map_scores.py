@@ -46,7 +46,9 @@ def geodesic_distortion(part: Mesh, full: Mesh, indices, *, n_samples: int = 100
 
     Returns
     -------
-    float ≥ 0: 0 for a map that preserves all sampled distances, 1 for a constant map.
+    float ≥ 0: 0 for a map that preserves all sampled distances, 1 for a constant map, ∞ for
+    a map that sends two samples of one part component to different components of the full
+    shape (sample pairs in different part components are left out).
 
     Raises
     ------
@@ -64,6 +66,8 @@ def geodesic_distortion(part: Mesh, full: Mesh, indices, *, n_samples: int = 100
     d_part = dijkstra(edge_graph(part), indices=S)[:, S]
     d_full = dijkstra(edge_graph(full), indices=T[S])[:, T[S]]
     i, j = np.triu_indices(len(S), 1)
-    ok = d_part[i, j] > 0
+    ok = np.isfinite(d_part[i, j]) & (d_part[i, j] > 0)     # pairs in one part component
+    if not ok.any():
+        return 0.0
     return float(np.mean(np.abs(d_part[i, j] - d_full[i, j])[ok] / d_part[i, j][ok]))
 

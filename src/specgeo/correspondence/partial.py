@@ -8,9 +8,9 @@ geodesic distortion of its map and the orientation of its landmark triplets) and
 map with its footprint on N as the region.  Descriptors alone do not find the part's region:
 on SHREC'16 the energy below, started from WKS, converged to regions with lower energy than
 the true one (docs/correspondence.md, partial section: mean error on the 12 SHREC'16 pairs
-0.211 with PFM, 0.105 with one landmark set, 0.061 with the hypotheses and densification).  The partial functional map
-below stays available as ``init="pfm"`` and is the fallback where fewer than four
-consistent landmarks exist.
+0.211 with PFM, 0.105 with one landmark set, 0.061 with the hypotheses and densification).
+The partial functional map below stays available as ``init="pfm"`` and is the fallback where
+fewer than four consistent landmarks exist.
 
 Partial functional maps (PFM):
 
