@@ -18,6 +18,7 @@ from specgeo.correspondence.partial import (
     partial_bases,
     partial_functional_map,
     partial_zoomout,
+    relative_boundary_length,
     slanted_rank,
     slanted_weights,
     submesh,
@@ -246,3 +247,20 @@ def test_cli_warns_when_a_part_is_given_in_larger_units(files, tmp_path, cut_pai
         code, text = run("match", tmp_path / "part_big.off", files / "full.off", "--out",
                          tmp_path / "m.txt", "-k", K, "--method", "fmap", "--json")
     assert code == 0 and json.loads(text)["partial"] is False
+
+
+def test_partial_pair_by_area_or_by_a_boundary_the_full_shape_lacks():
+    sphere = sg.datasets.icosphere(3)
+    z = sphere.vertices[:, 2]
+    keep = np.flatnonzero(~(z[sphere.faces] > 0.8).any(axis=1))           # a cap cut off
+    capped = sg.Mesh(sphere.vertices, sphere.faces[keep])
+    ratio = capped.area / sphere.area
+    assert 0.85 < ratio < 0.95                                           # above 0.8
+    assert is_partial_pair(capped, sphere)                               # a cut sphere lacks
+    # two open shapes with the same boundary (the cut sphere and a rotated copy) are whole
+    rotated = sg.Mesh(capped.vertices[:, [1, 2, 0]], capped.faces)
+    assert not is_partial_pair(rotated, capped)
+    # the scale-free boundary length: a circle of radius ~0.6 on a sphere of area ~4π·0.9
+    expected = 2 * np.pi * np.sqrt(1 - 0.8**2) / np.sqrt(capped.area)
+    assert relative_boundary_length(capped) == pytest.approx(expected, rel=0.25)
+    assert relative_boundary_length(sphere) == 0.0

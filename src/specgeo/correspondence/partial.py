@@ -80,6 +80,13 @@ AREA_TOLERANCE = 0.02
 #: :func:`is_partial_pair` takes a pair for part → full below this area ratio
 AUTO_PARTIAL_RATIO = 0.8
 
+#: ... and, up to ``1 + AREA_TOLERANCE``, when the part's boundary is more than this many
+#: times as long as the full shape's (both in units of √area): a cut or holes the full shape
+#: does not have.  FAUST bodies with a hand, a plane cut or eight holes removed keep 84–92 %
+#: of the area; matched as whole shapes they flipped (errors 0.17–0.40, worse than pyFM on
+#: two), as parts 0.06–0.07 (docs/correspondence.md)
+AUTO_PARTIAL_BOUNDARY = 2.0
+
 #: :func:`area_ratio` refuses parts smaller than this share of the full shape: their slanted
 #: rank is about ``k · ratio`` eigenfunctions (1 of 100 at this bound), too few to locate
 #: them; a smaller ratio almost always means two shapes in different units
@@ -170,12 +177,53 @@ def area_ratio(part: Mesh, full: Mesh) -> float:
     return min(ratio, 1.0)
 
 
+def relative_boundary_length(mesh: Mesh) -> float:
+    """The total length of the boundary edges of ``mesh`` over √area (scale-free; 0 for a
+    closed surface).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh with a positive area.
+
+    Returns
+    -------
+    float
+        ``Σ |boundary edge| / √area``.
+    """
+    e = mesh.boundary_edges
+    if len(e) == 0:
+        return 0.0
+    v = mesh.vertices
+    return float(np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1).sum() / np.sqrt(mesh.area))
+
+
 def is_partial_pair(part: Mesh, full: Mesh) -> bool:
-    """Whether ``part`` looks like a part of ``full``: its area is below
-    :data:`AUTO_PARTIAL_RATIO` times the full shape's and it has a boundary (a cut or a hole).
+    """Whether ``part`` looks like a part of ``full``: it has a boundary (a cut or a hole)
+    and either its area is below :data:`AUTO_PARTIAL_RATIO` times the full shape's, or its
+    area is at most ``1 +`` :data:`AREA_TOLERANCE` times it and its boundary is more than
+    :data:`AUTO_PARTIAL_BOUNDARY` times as long (:func:`relative_boundary_length`).
+
     Both shapes must be in the same units: a whole shape in smaller units also has a small
-    area ratio, but usually no boundary."""
-    return bool(part.area < AUTO_PARTIAL_RATIO * full.area and len(part.boundary_edges) > 0)
+    area ratio, but usually no boundary.  Two open scans of one shape (boundaries of similar
+    length) are matched as whole shapes.
+
+    Parameters
+    ----------
+    part, full : Mesh
+        The source and target of a match.
+
+    Returns
+    -------
+    bool
+    """
+    part_boundary = relative_boundary_length(part)
+    if part_boundary == 0.0:
+        return False
+    ratio = part.area / full.area
+    return bool(ratio < AUTO_PARTIAL_RATIO or (
+        ratio <= 1 + AREA_TOLERANCE
+        and part_boundary > AUTO_PARTIAL_BOUNDARY * relative_boundary_length(full)))
 
 
 def slanted_rank(part_eigenvalues, full_eigenvalues, k: int) -> int:
