@@ -2,13 +2,15 @@
 
 :func:`match_partial` starts by default from geodesically consistent landmarks
 (:mod:`.landmarks`: the descriptor candidates of interior part samples, chosen by spectral
-matching of their pairwise geodesic distances, and the dense map of the landmarks' distance
-fields) and returns that map with its footprint on N as the region.  Descriptors alone do not
-find the part's region: on SHREC'16 the energy below, started from WKS, converged to regions
-with lower energy than the true one (docs/correspondence.md, partial section: mean error on
-the 12 SHREC'16 pairs 0.211 with PFM, 0.105 with landmarks).  The partial functional map
-below stays available as ``init="pfm"`` and is the fallback where fewer than four
-consistent landmarks exist.
+matching of their pairwise geodesic distances, several such sets in different regions of N,
+each densified from the dense map of its landmarks' distance fields, the set kept by the
+geodesic distortion of its map and the orientation of its landmark triplets) and returns that
+map with its footprint on N as the region.  Descriptors alone do not find the part's region:
+on SHREC'16 the energy below, started from WKS, converged to regions with lower energy than
+the true one (docs/correspondence.md, partial section: mean error on the 12 SHREC'16 pairs
+0.211 with PFM, 0.105 with one landmark set, 0.061 with the hypotheses and densification).
+The partial functional map below stays available as ``init="pfm"`` and is the fallback where
+fewer than four consistent landmarks exist.
 
 Partial functional maps (PFM):
 
@@ -78,6 +80,13 @@ AREA_TOLERANCE = 0.02
 #: :func:`is_partial_pair` takes a pair for part → full below this area ratio
 AUTO_PARTIAL_RATIO = 0.8
 
+#: ... and, up to ``1 + AREA_TOLERANCE``, when the part's boundary is more than this many
+#: times as long as the full shape's (both in units of √area): a cut or holes the full shape
+#: does not have.  FAUST bodies with a hand, a plane cut or eight holes removed keep 84–92 %
+#: of the area; matched as whole shapes they flipped (errors 0.17–0.40, worse than pyFM on
+#: two), as parts 0.06–0.07 (docs/correspondence.md)
+AUTO_PARTIAL_BOUNDARY = 2.0
+
 #: :func:`area_ratio` refuses parts smaller than this share of the full shape: their slanted
 #: rank is about ``k · ratio`` eigenfunctions (1 of 100 at this bound), too few to locate
 #: them; a smaller ratio almost always means two shapes in different units
@@ -85,6 +94,14 @@ MIN_PART_RATIO = 0.01
 
 #: the initial maps of :func:`match_partial`
 INITS = ("landmarks", "pfm")
+
+#: farthest-point sample counts of the rounds of landmark densification
+#: (:func:`~specgeo.correspondence.landmarks.densify_landmarks`) in :func:`match_partial`
+DENSIFY = (40, 80)
+
+#: :func:`match_partial` prefers a later landmark hypothesis to the first only when its
+#: densified map's geodesic distortion is below this fraction of the first's
+SWITCH_DISTORTION = 0.8
 
 #: full-shape eigenfunctions of the pullback of the landmark map that partial ZoomOut
 #: starts from (``refine=True``)
@@ -160,12 +177,53 @@ def area_ratio(part: Mesh, full: Mesh) -> float:
     return min(ratio, 1.0)
 
 
+def relative_boundary_length(mesh: Mesh) -> float:
+    """The total length of the boundary edges of ``mesh`` over √area (scale-free; 0 for a
+    closed surface).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A triangle mesh with a positive area.
+
+    Returns
+    -------
+    float
+        ``Σ |boundary edge| / √area``.
+    """
+    e = mesh.boundary_edges
+    if len(e) == 0:
+        return 0.0
+    v = mesh.vertices
+    return float(np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1).sum() / np.sqrt(mesh.area))
+
+
 def is_partial_pair(part: Mesh, full: Mesh) -> bool:
-    """Whether ``part`` looks like a part of ``full``: its area is below
-    :data:`AUTO_PARTIAL_RATIO` times the full shape's and it has a boundary (a cut or a hole).
+    """Whether ``part`` looks like a part of ``full``: it has a boundary (a cut or a hole)
+    and either its area is below :data:`AUTO_PARTIAL_RATIO` times the full shape's, or its
+    area is at most ``1 +`` :data:`AREA_TOLERANCE` times it and its boundary is more than
+    :data:`AUTO_PARTIAL_BOUNDARY` times as long (:func:`relative_boundary_length`).
+
     Both shapes must be in the same units: a whole shape in smaller units also has a small
-    area ratio, but usually no boundary."""
-    return bool(part.area < AUTO_PARTIAL_RATIO * full.area and len(part.boundary_edges) > 0)
+    area ratio, but usually no boundary.  Two open scans of one shape (boundaries of similar
+    length) are matched as whole shapes.
+
+    Parameters
+    ----------
+    part, full : Mesh
+        The source and target of a match.
+
+    Returns
+    -------
+    bool
+    """
+    part_boundary = relative_boundary_length(part)
+    if part_boundary == 0.0:
+        return False
+    ratio = part.area / full.area
+    return bool(ratio < AUTO_PARTIAL_RATIO or (
+        ratio <= 1 + AREA_TOLERANCE
+        and part_boundary > AUTO_PARTIAL_BOUNDARY * relative_boundary_length(full)))
 
 
 def slanted_rank(part_eigenvalues, full_eigenvalues, k: int) -> int:
@@ -394,15 +452,22 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
                   init: str = "landmarks", operator=None, n_energies: int = 100,
                   iterations: int = 5, slant_weight: float = 1.0, laplacian_weight: float = 1e-2,
                   area_weight: float = 10.0, perimeter_weight: float = 1e-2,
-                  zoomout_step: int = 5, refine: bool = False) -> PartialMatch:
+                  zoomout_step: int = 5, refine: bool = False,
+                  n_hypotheses: int = 4) -> PartialMatch:
     """Dense correspondence from a part to a full shape, refined by partial ZoomOut (Melzi et
     al. 2019) from one of two initial maps:
 
     * ``init="landmarks"`` (default): geodesically consistent sparse matches
-      (:func:`~specgeo.correspondence.landmarks.consistent_landmarks`, spectral matching of
-      descriptor candidates) and the dense map of their geodesic proximities
-      (:func:`~specgeo.correspondence.landmarks.landmark_pointmap`); where fewer than four
-      consistent matches exist it falls back to ``"pfm"`` (``info["init"]`` says which ran);
+      (:func:`~specgeo.correspondence.landmarks.landmark_hypotheses`, spectral matching of
+      descriptor candidates, up to ``n_hypotheses`` sets in different regions of the full
+      shape), each densified from its own dense map in the rounds of :data:`DENSIFY`
+      (:func:`~specgeo.correspondence.landmarks.densify_landmarks`,
+      :func:`~specgeo.correspondence.landmarks.landmark_pointmap`); the first set is kept
+      unless a later one's map has a geodesic distortion (:mod:`.map_scores`) below
+      :data:`SWITCH_DISTORTION` times the first's without reversing the orientation
+      (:func:`~specgeo.correspondence.orientation.landmark_orientation` ≥ 0);
+      where fewer than four consistent matches exist it falls back to ``"pfm"``
+      (``info["init"]`` says which ran);
     * ``init="pfm"``: the partial functional map of Rodolà et al. 2017 from descriptors (module
       docstring).
 
@@ -431,6 +496,8 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
         ``"landmarks"`` only: refine the landmark map by partial ZoomOut from its pullback on
         :data:`LANDMARK_K` eigenfunctions. Off by default: on the SHREC'16 cuts the landmark
         map is the more accurate (docs/correspondence.md).
+    n_hypotheses : int
+        ``"landmarks"`` only: landmark sets compared (1: the spectral-matching set alone).
 
     Returns
     -------
@@ -444,7 +511,7 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     InputError
         for an unknown ``init`` or ``k_init`` outside [3, k].
     """
-    from .landmarks import consistent_landmarks, landmark_pointmap
+    from . import landmarks as sparse
 
     t0 = time.perf_counter()
     if init not in INITS:
@@ -458,11 +525,15 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
     landmarks = None
     if init == "landmarks":
         try:
-            landmarks = consistent_landmarks(M, N, probes_m[:, :-1], probes_n[:, :-1])
+            sets = sparse.landmark_hypotheses(M, N, probes_m[:, :-1], probes_n[:, :-1],
+                                              n_hypotheses=n_hypotheses)
         except PartialShapeError:
             info["init"] = "pfm"
+        else:
+            landmarks, T, scores = _choose_landmarks(M, N, sets)
+            info.update(scores)
     if landmarks is not None:
-        T = PointMap(landmark_pointmap(landmarks), full.n)
+        T = PointMap(T, full.n)
         r = slanted_rank(part.eigenvalues, full.eigenvalues, k_init)
         if refine:
             fmap, T = partial_zoomout(pullback(T, part, full, LANDMARK_K, 1.0), part, full, k,
@@ -470,7 +541,7 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
         else:
             fmap = FunctionalMap(pullback(T, part, full, k))
         eta = map_footprint(N, T, 2 * M.mean_edge_length)
-        info.update(landmarks=len(landmarks.part), n_candidates=full.n)
+        info["n_candidates"] = full.n
     else:
         C, eta, history = partial_functional_map(
             part, full, N, probes_m, probes_n, k_init, iterations=iterations,
@@ -487,6 +558,53 @@ def match_partial(part_mesh: Mesh, full_mesh: Mesh, k: int = 100, *, k_init: int
                 full.eigenvectors[:, :fmap.k_source])
     return PartialMatch(T, fmap, eta, ratio, r, *features,
                         seconds=time.perf_counter() - t0, info=info)
+
+
+def _choose_landmarks(part: Mesh, full: Mesh, sets):
+    """The landmarks of :func:`match_partial` and their dense map: each set of ``sets`` is
+    densified from its own map (the rounds of :data:`DENSIFY`) and the first is kept unless
+    another one's map has a geodesic distortion (:func:`~.map_scores.geodesic_distortion`)
+    below :data:`SWITCH_DISTORTION` times the first's and its sparse matches do not reverse
+    the orientation (:func:`~.orientation.landmark_orientation` ≥ 0); then the one of lowest
+    distortion among those.  A margin, not the bare minimum, because a left–right flip is as
+    isometric as the true map and the orientation agreement of a few landmarks is noisy.
+
+    Measured on the 18 benchmark pairs with 4 sets (docs/correspondence.md): SHREC'16
+    ``cuts_michael_1`` switches to its second set (distortion 0.057 against 0.148; mean
+    error 0.287 → 0.035) and FAUST ``ball 000→024`` to its second (0.065 against 0.099;
+    0.269 → 0.062); the first set has the lowest distortion on 14 pairs, and on FAUST
+    ``plane 024→000`` the mirrored second set is within 2 % of it (0.055 against 0.056).
+
+    Returns
+    -------
+    (Landmarks, ndarray (n_part,) map, dict of scores for ``info``)
+    """
+    from .landmarks import densify_landmarks, landmark_pointmap
+    from .map_scores import geodesic_distortion
+    from .orientation import landmark_orientation
+    from .sampling import farthest_point_samples
+
+    samples = farthest_point_samples(part.vertices, 100)
+    dense, maps = [], []
+    for landmarks in sets:
+        T = landmark_pointmap(landmarks)
+        for count in DENSIFY:
+            landmarks = densify_landmarks(part, full, landmarks, T, count=count)
+            T = landmark_pointmap(landmarks)
+        dense.append(landmarks)
+        maps.append(T)
+    distortion = [geodesic_distortion(part, full, T, samples=samples) for T in maps]
+    best = 0
+    for h in np.argsort(distortion):
+        if h == 0 or distortion[h] >= SWITCH_DISTORTION * distortion[0]:
+            break
+        if landmark_orientation(part, full, sets[h]) >= 0:
+            best = int(h)
+            break
+    scores = {"hypotheses": len(sets), "hypothesis": best, "distortion": distortion[best],
+              "orientation": landmark_orientation(part, full, sets[best]),
+              "landmarks": len(sets[best].part), "dense_landmarks": len(dense[best].part)}
+    return dense[best], maps[best], scores
 
 
 def map_footprint(full_mesh: Mesh, pointmap: PointMap, radius: float) -> np.ndarray:
