@@ -104,8 +104,9 @@ def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None
     ``solve(X)`` applies ``(L − σB)⁻¹`` to an (n, b) block; ``callback(n_converged)``, if
     given, is called after each Rayleigh–Ritz step.  ``guard`` more pairs must converge as
     well, to ``GUARD_SLACK · tol`` (a guard band: a copy of a repeated eigenvalue cut at k
-    could otherwise be missing from the basis while the first k Ritz pairs have converged).  Returns (λ ordered by distance to σ
-    (k,), B-orthonormal vectors (n, k), number of restarts).
+    could otherwise be missing from the basis while the first k Ritz pairs have converged).
+    Returns (λ ordered by distance to σ (k,), B-orthonormal vectors (n, k), number of
+    restarts).
     """
     n = L.shape[0]
     b, multiple = settings(k)
