@@ -22,10 +22,9 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
-from ..linalg import factorize
+from ..linalg import factorize, single_blas_thread
 from ..operators.base import Operator
 from ..spectrum import Basis, fix_signs
 from ..spectrum.eigen import DENSE_LIMIT, default_shift
@@ -87,7 +86,7 @@ def localized_harmonics(op: Operator, region, k: int, basis=None, *, strength=No
     c = 10 * (mu + float(np.abs(np.diag(G)).max(initial=0.0)))  # far above λ_k < μ
     if method == "auto":
         method = "dense" if len(free) <= DENSE_LIMIT else "arpack"
-    with threadpool_limits(1, user_api="blas"):  # measured: 2 spinning threads are 30× slower
+    with single_blas_thread():  # measured: 2 spinning threads are 30× slower
         if method == "dense":
             P = np.eye(len(free)) - phi @ X.T
             A = P.T @ H.toarray() @ P + c * X @ X.T

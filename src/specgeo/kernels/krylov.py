@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as sla
-from threadpoolctl import threadpool_limits
 
 from ..errors import ConvergenceError
 from ..filters import heat
+from ..linalg import single_blas_thread
 from ..operators.free import FreeOperator, free_operator
 from .chebyshev import check_filter
 
@@ -107,7 +107,7 @@ def _run(op, g, f, tol, maxiter, check) -> np.ndarray:
     u = A.gather(f)
     # one BLAS thread: the products with the thin basis gain nothing from threads, and
     # spinning idle threads slow the sparse products (as in specgeo.spectrum.eigen)
-    with threadpool_limits(1, user_api="blas"):
+    with single_blas_thread():
         out = np.stack([_lanczos_filter(A, g, u[:, c], tol, int(maxiter), check)
                         for c in range(u.shape[1])], axis=1)        # (m, c, q)
     return A.scatter(out if g.is_bank else out[..., 0], f.shape, g.size)

@@ -33,10 +33,9 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from threadpoolctl import threadpool_limits
 
 from ..errors import ConvergenceError, OperatorError
-from ..linalg import factorize
+from ..linalg import factorize, single_blas_thread
 from ..operators.base import Operator
 
 #: the degrees r for which the CF coefficients are accurate in double precision
@@ -108,13 +107,6 @@ def cf_exp_coefficients(r: int) -> tuple[float, np.ndarray, np.ndarray]:
     return _cf(_check_degree(r))
 
 
-def _one_blas_thread():
-    # SuperLU's complex kernels call BLAS on small supernodes: on a shared 2-core machine
-    # spinning OpenBLAS threads made splu up to 100× slower (10k vertices: 0.30–0.41 s on
-    # one thread, 0.6–55 s on two)
-    return threadpool_limits(1, user_api="blas")
-
-
 def _check_time(t) -> float:
     if not isinstance(t, numbers.Real) or not math.isfinite(t) or t < 0:
         raise ValueError(f"the diffusion time t must be a finite real number ≥ 0, got {t!r}")
@@ -169,7 +161,10 @@ class PartialFractionHeat:
             raise OperatorError("the operator has no free vertices")
         L, B = op.restricted()
         self._mass = B
-        with _one_blas_thread():
+        # SuperLU's complex kernels call BLAS on small supernodes: on a shared 2-core
+        # machine spinning OpenBLAS threads made splu up to 100× slower (10k vertices:
+        # 0.30–0.41 s on one thread, 0.6–55 s on two)
+        with single_blas_thread():
             self._terms = [] if self.t == 0 else [
                 (w, a.real if th.imag == 0 else a, self._solver(L, B, th))
                 for w, a, th in zip(weight, half_alpha, half_theta)]
@@ -201,7 +196,7 @@ class PartialFractionHeat:
             return out
         bf = self._mass @ ff
         acc = self.alpha0 * ff
-        with _one_blas_thread():
+        with single_blas_thread():  # SuperLU solves: one BLAS thread (see __init__)
             for w, a, solve in self._terms:
                 acc += w * np.real(solve(a * bf))
         out[self._free] = acc

@@ -9,15 +9,18 @@ This solver works on blocks of ``b`` vectors instead, so that
 * the full re-orthogonalization (classical block Gram–Schmidt, twice) and the Rayleigh–Ritz
   step are BLAS-3 matrix products that use every core,
 * repeated eigenvalues of multiplicity up to ``b`` are found reliably (a single-vector
-  Krylov space contains only one direction of an exact eigenspace).
+  Krylov space contains only one direction of an exact eigenspace); higher ones through
+  the re-orthogonalization and restarts, which the guard band gives time to act.
 
 Algorithm (Saad, *Numerical Methods for Large Eigenvalue Problems*, §6.2 and §8.3;
 Stewart's Krylov–Schur restart): with ``T = (L − σB)⁻¹B``, self-adjoint in the B-inner
 product, grow a B-orthonormal block Krylov basis ``Q`` with ``T Q = Q H + Q₊ R Eᵀ``; the
 eigenpairs ``(θ, s)`` of the projected ``H`` give Ritz pairs ``λ = σ + 1/θ``, ``y = Q s``
-with residual ``‖T y − θ y‖_B = ‖R s_last‖`` at no extra cost.  When the basis is full,
-keep the best ``p`` Ritz vectors and the residual block (a thick restart) and go on until
-the first k pairs satisfy ``‖T y − θ y‖_B ≤ tol·|θ|``.
+with residual ``‖T y − θ y‖_B = ‖R s_last‖`` at no extra cost.  Every few blocks
+(:func:`_check_interval`) the Ritz pairs are checked; the solver stops once the first k
+satisfy ``‖T y − θ y‖_B ≤ tol·|θ|`` and the ``guard`` pairs after them a looser
+``GUARD_SLACK·tol``.  When the basis is full, keep the best ``p`` Ritz vectors and the
+residual block (a thick restart) and go on.
 
 The k pairs found are those of largest ``|θ| = 1/|λ − σ|``: the k eigenvalues nearest σ.
 With σ below the spectrum (the default) they are the k smallest; with σ inside it (an
