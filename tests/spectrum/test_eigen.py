@@ -208,3 +208,13 @@ def test_progress_bar_and_solve_counts(op, method, capsys):
         assert shown.info["n_solves"] == quiet.info["n_solves"] == b * shown.info["solve_calls"]
     assert capsys.readouterr().out == ""  # the bar (shown after 2 s) goes to stderr only
     assert eigenbasis(op, 20, method="dense").info["n_solves"] == 0
+
+
+def test_dirichlet_backward_error_counts_the_free_rows_only():
+    # the rows of the fixed boundary vertices hold the reaction L φ at the constraint, not a
+    # residual: over every row the error read 3.7e-3 on a holed SHREC'16 horse, 1e-15 over
+    # the free rows; here the same split on a disk
+    op = cotan_laplacian(disk(1, 10), boundary="dirichlet")
+    b = eigenbasis(op, 10, method="arpack")
+    assert b.info["max_residual"] < 1e-12
+    assert b.residuals(op.stiffness).max() > 1e-6       # all rows: the constraint reactions

@@ -66,7 +66,7 @@ def spectrum(mesh, k, laplacian, mass, boundary, method, out, cache, volume, as_
     with _Progress(f"eigenbasis k={k}", not as_json and not bar):
         basis = eigenbasis(op, k, method=method, cache=cache, progress=bar)
     seconds = time.perf_counter() - t0
-    res = basis.residuals(op.stiffness)
+    res = basis.residuals(op)
     if out:
         out = basis.save(out)
     result = {"file": str(mesh), "n_vertices": int(op.n), "k": k, "laplacian": laplacian,

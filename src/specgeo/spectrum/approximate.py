@@ -271,6 +271,6 @@ def approximate_eigenbasis(op: Operator, k: int, *, mesh_vertices, n_samples: in
                 n_constrained=int(op.constrained.sum()),
                 reference="Nasikun, Brandt, Hildebrandt 2018 (SGP)")
     basis = Basis(vals, full, op.mass, info)
-    basis.info["max_residual"] = float(basis.residuals(op.stiffness)[~zero].max()) \
+    basis.info["max_residual"] = float(basis.residuals(op)[~zero].max()) \
         if (~zero).any() else 0.0
     return basis

@@ -122,7 +122,7 @@ def eigen_band(op: Operator, lo: float, hi: float, *, slice_size: int = SLICE_SI
                 kind=op.kind, mass_kind=op.mass_kind, boundary=op.boundary)
     out = Basis(vals, vecs, op.mass, info)
     if out.k:
-        out.info["max_residual"] = float(out.residuals(op.stiffness).max())
+        out.info["max_residual"] = float(out.residuals(op).max())
     return out
 
 
@@ -184,5 +184,5 @@ def eigen_range(op: Operator, start: int, stop: int, **kwargs) -> Basis:
     keep = slice(offset, offset + stop - start)
     info = dict(band.info, first_index=start, lo=lo, hi=hi)
     out = Basis(band.eigenvalues[keep], band.eigenvectors[:, keep], op.mass, info)
-    out.info["max_residual"] = float(out.residuals(op.stiffness).max())
+    out.info["max_residual"] = float(out.residuals(op).max())
     return out

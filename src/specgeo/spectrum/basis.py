@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..io_safety import atomic_write
+from ..operators.base import Operator
 
 _FORMAT = "specgeo-basis-1"
 
@@ -86,13 +87,23 @@ class Basis:
 
     def residuals(self, stiffness) -> np.ndarray:
         """Backward errors ``‖Lφ − λBφ‖ / ((‖L‖ + |λ|‖B‖)‖φ‖)`` per eigenpair (∞-norms of
-        the matrices); ~1e-16 means exact to machine precision, zero modes included."""
+        the matrices); ~1e-16 means exact to machine precision, zero modes included.
+
+        ``stiffness`` is L, or the :class:`~specgeo.operators.Operator` the basis solves:
+        then only the rows of its free vertices count (the eigenproblem holds there; a
+        Dirichlet or unreferenced vertex is fixed to zero, and its row of ``Lφ`` is the
+        reaction at the constraint, not a residual)."""
+        rows = None
+        if isinstance(stiffness, Operator):
+            rows = None if len(stiffness.free) == stiffness.n else stiffness.free
+            stiffness = stiffness.stiffness
+        L, B = (stiffness, self.mass) if rows is None else (stiffness[rows], self.mass[rows])
         norm = lambda m: float(abs(m).sum(axis=1).max())  # noqa: E731
-        nl, nb = norm(stiffness), norm(self.mass)
+        nl, nb = norm(L), norm(B)
         out = np.empty(self.k)
         for c in range(0, self.k, 64):  # in column chunks: no (n, k) temporaries
             phi, lam = self.eigenvectors[:, c:c + 64], self.eigenvalues[c:c + 64]
-            r = stiffness @ phi - (self.mass @ phi) * lam
+            r = L @ phi - (B @ phi) * lam
             den = (nl + np.abs(lam) * nb) * np.linalg.norm(phi, axis=0)
             out[c:c + 64] = np.linalg.norm(r, axis=0) / np.where(den > 0, den, 1.0)
         return out

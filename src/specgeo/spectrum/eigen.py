@@ -305,7 +305,7 @@ def eigenbasis(op: Operator, k: int, *, method: str = "auto", sigma: float | Non
                 mass_kind=op.mass_kind, boundary=op.boundary,
                 n_constrained=int(op.constrained.sum()))
     basis = Basis(vals, full, op.mass, info)
-    basis.info["max_residual"] = float(basis.residuals(op.stiffness).max())
+    basis.info["max_residual"] = float(basis.residuals(op).max())
     return basis
 
 
