@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from eigenbasis import measure  # noqa: E402
+from eigenbasis import peak_memory, timed  # noqa: E402
 
 from specgeo import descriptors as D  # noqa: E402
 from specgeo.datasets import icosphere  # noqa: E402
@@ -82,15 +82,14 @@ def main(argv=None):
         outputs = {}
         for _ in range(a.repeats):
             for name, fn in cases.items():
-                out, sec, hwm, _ = measure(fn)
-                runs[name].append((sec, hwm))
-                outputs[name] = out
+                outputs[name], sec = timed(fn)
+                runs[name].append(sec)
+        peaks = {name: peak_memory(fn) for name, fn in cases.items()}
         for kind in ("hks", "wks", "end-to-end"):
             ref = outputs[f"{kind}/pyfm"]
             diff = float(np.abs(outputs[f"{kind}/specgeo"] - ref).max() / np.abs(ref).max())
-            t = {lib: statistics.median(r[0] for r in runs[f"{kind}/{lib}"])
-                 for lib in ("specgeo", "pyfm")}
-            mem = {lib: max(r[1] for r in runs[f"{kind}/{lib}"]) / 2**20
+            t = {lib: statistics.median(runs[f"{kind}/{lib}"]) for lib in ("specgeo", "pyfm")}
+            mem = {lib: (peaks[f"{kind}/{lib}"] or (float("nan"),))[0] / 2**20
                    for lib in ("specgeo", "pyfm")}
             rows.append(dict(n=m.n_vertices, k=a.k, case=kind, specgeo_s=t["specgeo"],
                              pyfm_s=t["pyfm"], ratio=t["pyfm"] / t["specgeo"],

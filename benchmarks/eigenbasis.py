@@ -20,10 +20,12 @@ on the same meshes:
 σ is the scale-aware shift ``−0.01·4π/A`` (A = total area; ``−0.01`` on the unit sphere)
 for every method except pyfmaps, whose ``process`` hard-codes ``σ = −0.01``.
 
-Reported per (mesh, k, method): median wall time of ``--repeats`` runs, peak memory
-(increase of the resident set over its value before the call: the kernel's high-water mark
-``VmHWM`` after resetting it through ``/proc/self/clear_refs``, cross-checked by a 5 ms
-psutil sampler; optionally the tracemalloc peak from one extra, untimed run), the speed
+Reported per (mesh, k, method): median wall time of ``--repeats`` runs (glibc's default
+allocator, as a user has it), peak memory from one more run in a forked child (increase of
+the resident set over its value before the call: the kernel's high-water mark ``VmHWM``
+after resetting it through ``/proc/self/clear_refs``, cross-checked by a 5 ms psutil
+sampler, with a fixed mmap threshold: see :func:`peak_memory`; optionally the tracemalloc
+peak from one extra, untimed run), the speed
 ratio ``t(fastest peer) / t(method)`` (> 1: faster than every peer), and accuracy:
 
 * ``err_analytic``: icospheres only, max relative error of eigenvalues 1 … k−1 against the
@@ -91,11 +93,6 @@ REF = {"fem": "specgeo", "lumped": "specgeo-lumped", "lumped*": "specgeo-lumped"
 
 # ---------------------------------------------------------------------------- memory
 _libc = ctypes.CDLL("libc.so.6") if sys.platform.startswith("linux") else None
-if _libc is not None:
-    # a fixed mmap threshold (M_MMAP_THRESHOLD = -3): glibc otherwise raises it after each
-    # free of a large block, and later runs then reuse already-resident heap pages, which
-    # hides their memory from an RSS measurement
-    _libc.mallopt(-3, 128 * 1024)
 
 
 def _release():
@@ -142,19 +139,54 @@ class _Sampler(threading.Thread):
         return self.peak
 
 
-def measure(fn):
-    """Run ``fn()``; return (result, seconds, peak RSS increase (HWM), peak (sampler))."""
+def timed(fn):
+    """Run ``fn()``; return (result, wall seconds).  The allocator is glibc's default, as
+    a user's is: the memory is measured in a separate run (:func:`peak_memory`)."""
     _release()
-    base = _rss()
-    hwm_ok = _reset_hwm()
-    sampler = _Sampler()
-    sampler.start()
     t0 = time.perf_counter()
     out = fn()
-    seconds = time.perf_counter() - t0
-    peak_sampled = sampler.stop()
-    peak_hwm = _hwm() if hwm_ok else peak_sampled
-    return out, seconds, max(0, peak_hwm - base), max(0, peak_sampled - base)
+    return out, time.perf_counter() - t0
+
+
+def peak_memory(fn) -> tuple[float, float] | None:
+    """Peak RSS increase of one run of ``fn()`` in a forked child: (high-water mark
+    ``VmHWM`` after a reset through ``/proc/self/clear_refs``, 5 ms sampler), bytes.
+
+    The child fixes glibc's mmap threshold (``M_MMAP_THRESHOLD = -3``) at 128 KiB: the
+    allocator otherwise raises it after each free of a large block, and the run then reuses
+    already-resident heap pages, which hides its memory from an RSS measurement.  A fixed
+    threshold maps and faults in every large temporary afresh, which slows some methods
+    down by up to 2× (measured: specgeo's block Lanczos, cat10 k = 50, 0.35 → 0.63 s;
+    lapy unchanged), so the timed runs (:func:`timed`) keep the default allocator.
+    ``None`` where ``fork`` is missing or the child failed.
+    """
+    if not hasattr(os, "fork"):
+        return None
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: measure, report through the pipe, exit without cleanup
+        code = 1
+        try:
+            os.close(read)
+            if _libc is not None:
+                _libc.mallopt(-3, 128 * 1024)
+            _release()
+            base = _rss()
+            hwm_ok = _reset_hwm()
+            sampler = _Sampler()
+            sampler.start()
+            fn()
+            sampled = sampler.stop()
+            hwm = _hwm() if hwm_ok else sampled
+            os.write(write, json.dumps([max(0, hwm - base), max(0, sampled - base)]).encode())
+            code = 0
+        finally:
+            os._exit(code)
+    os.close(write)
+    with os.fdopen(read) as fh:
+        text = fh.read()
+    _, status = os.waitpid(pid, 0)
+    return tuple(json.loads(text)) if status == 0 and text else None
 
 
 def traced_peak(fn) -> int:
@@ -340,7 +372,7 @@ def markdown(rows) -> str:
         out.append(
             f"| {r['mesh']} | {r['n']} | {r['k']} | {r['method']} | {r['solver']} "
             f"| {r['median_s']:.2f} | {r['median_cpu_s']:.2f} | {fmt(r.get('floor_s'), '.2f')} "
-            f"| {fmt(r.get('over_floor'), '.1f')} | {r['runs']} | {r['peak_mb']:.0f} "
+            f"| {fmt(r.get('over_floor'), '.1f')} | {r['runs']} | {fmt(r.get('peak_mb'), '.0f')} "
             f"| {fmt(r.get('tracemalloc_mb'), '.0f')} | {ratio_s} "
             f"| {fmt(r.get('cpu_ratio'), '.2f')} "
             f"| {fmt(r.get('err_analytic'), '.2e')} | {fmt(r.get('diff_ref'), '.1e')} "
@@ -377,6 +409,8 @@ def main(argv=None):
     ap.add_argument("--max-other-load", type=float, default=0.3, help="a run during which "
                     "other processes used more cores than this is discarded and redone ...")
     ap.add_argument("--retries", type=int, default=0, help="... at most this many times")
+    ap.add_argument("--no-memory", action="store_true", help="skip the extra run that "
+                    "measures each method's peak memory")
     ap.add_argument("--no-floor", action="store_true", help="do not time the floor (one "
                     "factorization + the solves each method needs)")
     ap.add_argument("--out", default=str(Path(__file__).with_name("eigenbasis_results.json")))
@@ -419,7 +453,7 @@ def main(argv=None):
             case, active = {}, []
             for method in methods:
                 row = dict(mesh=name, n=n, k=k, method=method, mass=MASS[method], times=[],
-                           cpu_s=[], load=[], peaks=[], sampled=[])
+                           cpu_s=[], load=[])
                 case[method] = row
                 rows.append(row)
                 protected = method == prev_fastest and "fastest" in full
@@ -445,9 +479,9 @@ def main(argv=None):
                     for attempt in range(args.retries + 1):
                         wait_idle(args.idle_load, args.idle_wait)
                         other = OtherLoad().start()
-                        cpu0 = time.thread_time()  # this thread only: not the sampler
+                        cpu0 = time.thread_time()  # this thread only
                         try:
-                            res, t, p, ps = measure(make_call(method, v, f, k, sigma))
+                            res, t = timed(make_call(method, v, f, k, sigma))
                         except Exception as exc:  # a peer failing is a result, too
                             res = exc
                             break
@@ -466,23 +500,24 @@ def main(argv=None):
                         continue
                     row["cpu_s"].append(cpu)
                     row["times"].append(t)
-                    row["peaks"].append(p / 2**20)
-                    row["sampled"].append(ps / 2**20)
                     row["load"].append(load0)
                     if method not in results:
                         results[method] = _summarize(res, is_sphere, k)
                     del res
                     print(f"{name} k={k} {method} run {rep + 1}: {t:.2f} s "
-                          f"(cpu {row['cpu_s'][-1]:.1f} s, other load {load0:.2f}), "
-                          f"{p / 2**20:.0f} MB", file=sys.stderr, flush=True)
+                          f"(cpu {row['cpu_s'][-1]:.2f} s, other load {load0:.2f})",
+                          file=sys.stderr, flush=True)
             for method in active:
                 row = case[method]
                 if not row["times"]:
                     continue
                 row.update(results[method])
                 row.update(median_s=statistics.median(row["times"]), runs=len(row["times"]),
-                           median_cpu_s=statistics.median(row["cpu_s"]),
-                           peak_mb=max(row["peaks"]), peak_sampled_mb=max(row["sampled"]))
+                           median_cpu_s=statistics.median(row["cpu_s"]))
+                if not args.no_memory:  # one more run, in a child process
+                    peak = peak_memory(make_call(method, v, f, k, sigma))
+                    if peak is not None:
+                        row.update(peak_mb=peak[0] / 2**20, peak_sampled_mb=peak[1] / 2**20)
                 if n <= args.tracemalloc:
                     row["tracemalloc_mb"] = traced_peak(make_call(method, v, f, k, sigma)) \
                         / 2**20
