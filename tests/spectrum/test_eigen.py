@@ -204,7 +204,7 @@ def test_progress_bar_and_solve_counts(op, method, capsys):
     assert np.allclose(quiet.eigenvalues, shown.eigenvalues, rtol=1e-12, atol=1e-12)
     assert shown.info["n_solves"] > 20 and quiet.info["n_solves"] > 20
     if method == "lanczos":  # seeded; block solves of b right-hand sides
-        b, _ = settings(20)
+        b = settings(20)[0]
         assert shown.info["n_solves"] == quiet.info["n_solves"] == b * shown.info["solve_calls"]
     assert capsys.readouterr().out == ""  # the bar (shown after 2 s) goes to stderr only
     assert eigenbasis(op, 20, method="dense").info["n_solves"] == 0

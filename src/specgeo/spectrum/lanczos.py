@@ -43,22 +43,26 @@ ROWS = 4096  # row-chunk size for in-place basis updates
 # 472 instead of 600); 1000 × tol missed copies at k = 45 and 47 (2 562 vertices)
 GUARD_SLACK = 100.0
 
-# Block size b and basis size (as a multiple of the p = k + guard + max(10, k/10) Ritz vectors kept
-# at a restart) by k: (k below which, b, multiple).  Chosen from CPU-time measurements of
-# interleaved runs (one BLAS thread) on TOSCA cat10 (10k vertices), its 40k midpoint
-# subdivision and a 40k icosphere, k = 20 … 500 (benchmarks/README.md, "Tuning the block
-# Lanczos"): b = 4 is fastest below k = 80 (fewer solves: at k = 20, 92 instead of 128 on
-# cat10 and 108 instead of 176 on the icosphere), b = 8 above; a basis of 1.6 p instead of
-# 2.2 p costs ≤ 10 % at k = 200, saves 27 % of the basis memory and is fastest at k = 500.
-# Smaller blocks still found every copy of the 5- and 9-fold eigenvalues of icospheres
-# (b = 2 … 6, k = 20 … 79, against ARPACK): the full re-orthogonalization and restarts
-# recover them.
-SETTINGS = ((80, 4, 2.2), (160, 8, 2.2), (None, 8, 1.6))
+# Block size b and basis size by k: (k below which, b, multiple, blocks), the basis holding
+# max(multiple · p, p + blocks · b) vectors, p = k + guard + max(10, k/10) the Ritz vectors
+# kept at a restart.  Chosen from wall-time measurements of interleaved runs (one BLAS
+# thread) on TOSCA cat10 (10k vertices), FAUST (6.9k), icospheres of 10k, 41k and 164k,
+# k = 20 … 500 (benchmarks/README.md, "Tuning the block Lanczos"): b = 4 is fastest below
+# k = 80 (fewer solves: at k = 20, 92 instead of 128 on cat10 and 108 instead of 176 on
+# the icosphere), b = 8 above.  Below k = 80 a basis of p + 8 blocks (72 vectors at k = 20)
+# instead of the former max(2.2 p, p + 16 b) (104) is 5–14 % faster on the 41k and 164k
+# icospheres at k = 20 and 50, within 0–4 % on the 7k–10k meshes, and holds 31 % fewer
+# vectors (the peak memory at k = 20 was above ARPACK's, whose basis is 2k + 1); a basis of
+# 1.6 p instead of 2.2 p costs ≤ 10 % at k = 200, saves 27 % of the basis memory and is
+# fastest at k = 500.  Smaller blocks still found every copy of the 5- and 9-fold
+# eigenvalues of icospheres (b = 2 … 6, k = 20 … 79, against ARPACK): the full
+# re-orthogonalization and restarts recover them.
+SETTINGS = ((80, 4, 1.0, 8), (160, 8, 2.2, 16), (None, 8, 1.6, 16))
 
 
-def settings(k: int) -> tuple[int, float]:
-    """(block size, basis multiple) of :data:`SETTINGS` for k eigenpairs."""
-    return next((b, f) for below, b, f in SETTINGS if below is None or k < below)
+def settings(k: int) -> tuple[int, float, int]:
+    """(block size, basis multiple, basis blocks) of :data:`SETTINGS` for k eigenpairs."""
+    return next((b, f, m) for below, b, f, m in SETTINGS if below is None or k < below)
 
 
 def _b_orthonormalize(w: np.ndarray, B, bw: np.ndarray | None = None
@@ -112,10 +116,10 @@ def block_lanczos(L, B, k: int, sigma: float, solve, *, block: int | None = None
     restarts).
     """
     n = L.shape[0]
-    b, multiple = settings(k)
+    b, multiple, blocks = settings(k)
     b = block or b
     p = keep or min(k + guard + max(10, k // 10), n // 3)  # the guard band kept as well
-    cap = basis_size or int(min(n - b, max(multiple * p, p + 16 * b)))
+    cap = basis_size or int(min(n - b, max(multiple * p, p + blocks * b)))
     cap = p + b * max(2, (cap - p) // b)  # restarts keep p columns, then whole blocks
     if cap + b > n:
         raise ConvergenceError(f"block Lanczos: basis of {cap + b} vectors exceeds n = {n}")
