@@ -47,16 +47,16 @@ GUARD_SLACK = 100.0
 # max(multiple · p, p + blocks · b) vectors, p = k + guard + max(10, k/10) the Ritz vectors
 # kept at a restart.  Chosen from wall-time measurements of interleaved runs (one BLAS
 # thread) on TOSCA cat10 (10k vertices), FAUST (6.9k), icospheres of 10k, 41k and 164k,
-# k = 20 … 500 (benchmarks/README.md, "Tuning the block Lanczos"): b = 4 is fastest below
-# k = 80 (fewer solves: at k = 20, 92 instead of 128 on cat10 and 108 instead of 176 on
-# the icosphere), b = 8 above.  Below k = 80 a basis of p + 8 blocks (72 vectors at k = 20)
-# instead of the former max(2.2 p, p + 16 b) (104) is 5–14 % faster on the 41k and 164k
-# icospheres at k = 20 and 50, within 0–4 % on the 7k–10k meshes, and holds 31 % fewer
-# vectors (the peak memory at k = 20 was above ARPACK's, whose basis is 2k + 1); a basis of
-# 1.6 p instead of 2.2 p costs ≤ 10 % at k = 200, saves 27 % of the basis memory and is
-# fastest at k = 500.  Smaller blocks still found every copy of the 5- and 9-fold
-# eigenvalues of icospheres (b = 2 … 6, k = 20 … 79, against ARPACK): the full
-# re-orthogonalization and restarts recover them.
+# k = 20 … 500 (benchmarks/README.md, "What changed in the solver" and "Tuning the block
+# basis below k = 80"): b = 4 is fastest below k = 80 (fewer solves: at k = 20, 92 instead
+# of 128 on cat10 and 108 instead of 176 on the icosphere), b = 8 above.  Below k = 80 a
+# basis of p + 8 blocks (72 vectors at k = 20) instead of the former max(2.2 p, p + 16 b)
+# (104) is 5–14 % faster on the 41k and 164k icospheres at k = 20 and 50, within 0–4 % on
+# the 7k–10k meshes, and holds 31 % fewer vectors (the peak memory at k = 20 was above
+# ARPACK's, whose basis is 2k + 1); a basis of 1.6 p instead of 2.2 p costs ≤ 10 % at
+# k = 200, saves 27 % of the basis memory and is fastest at k = 500.  Smaller blocks still
+# found every copy of the 5- and 9-fold eigenvalues of icospheres (b = 2 … 6, k = 20 … 79,
+# against ARPACK): the full re-orthogonalization and restarts recover them.
 SETTINGS = ((80, 4, 1.0, 8), (160, 8, 2.2, 16), (None, 8, 1.6, 16))
 
 
