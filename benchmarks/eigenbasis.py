@@ -156,7 +156,7 @@ def peak_memory(fn) -> tuple[float, float] | None:
     allocator otherwise raises it after each free of a large block, and the run then reuses
     already-resident heap pages, which hides its memory from an RSS measurement.  A fixed
     threshold maps and faults in every large temporary afresh, which slows some methods
-    down by up to 2× (measured: specgeo's block Lanczos, cat10 k = 50, 0.35 → 0.63 s;
+    down by up to 1.8× (measured: specgeo's block Lanczos, cat10 k = 50, 0.35 → 0.63 s;
     lapy unchanged), so the timed runs (:func:`timed`) keep the default allocator.
     ``None`` where ``fork`` is missing or the child failed.
     """
